@@ -1,0 +1,128 @@
+"""The ground truth: run a parallel plan step by step, both hands at once, from the true state.
+
+The rules, each checked at every step:
+1. every action names a skill of the domain with arguments of the right types;
+2. the hands an action claims are the hands it really occupies;
+3. a hand does at most one action per step, and a joint skill occupies both hands;
+4. every precondition holds at the start of the step;
+5. two actions of one step do not interfere: neither deletes what the other needs or adds;
+6. after the last step the true goal holds.
+The plan's `order` edges must also point forward in time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from llmmap.errors import PddlError
+from llmmap.pddl.grounding import GroundAction, instantiate
+from llmmap.pddl.model import Atom, Domain
+from llmmap.plan.model import ParallelPlan
+from llmmap.scene.model import Frozen
+
+
+class Failure(Frozen):
+    """Where and why a plan failed: step (0-based), hand, action, rule and unmet conditions."""
+
+    rule: str
+    step: int | None = None
+    hand: str | None = None
+    action: str | None = None
+    reason: str
+    unmet: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        where = [] if self.step is None else [f"step {self.step + 1}"]
+        if self.hand:
+            where.append(f"{self.hand} hand")
+        if self.action:
+            where.append(self.action)
+        head = ", ".join(where)
+        return f"{head}: {self.reason}" if head else self.reason
+
+
+class ExecutionReport(Frozen):
+    success: bool
+    steps_executed: int
+    actions_executed: int
+    failure: Failure | None = None
+    final_state: tuple[str, ...] = ()
+
+
+def _fail(executed: int, count: int, state: frozenset[Atom], **failure) -> ExecutionReport:
+    return ExecutionReport(
+        success=False,
+        steps_executed=executed,
+        actions_executed=count,
+        failure=Failure(**failure),
+        final_state=tuple(str(a) for a in sorted(state)),
+    )
+
+
+def execute(
+    domain: Domain,
+    objects: dict[str, str],
+    init: frozenset[Atom],
+    goal: Sequence[Atom],
+    plan: ParallelPlan,
+) -> ExecutionReport:
+    """Execute the plan against the true initial state and check the true goal."""
+    state = init
+    count = 0
+    numbered = list(plan.numbered())
+    step_of = {n: t for n, t, _ in numbered}
+    for i, j in plan.order:
+        if i not in step_of or j not in step_of:
+            return _fail(0, 0, state, rule="order", reason=f"order edge ({i}, {j}) names no action")
+        if step_of[i] >= step_of[j]:
+            return _fail(0, 0, state, rule="order", step=step_of[j],
+                         reason=f"order edge ({i}, {j}) runs backwards in time")
+    for t, step in enumerate(plan.steps):
+        ground: list[GroundAction] = []
+        busy: dict[str, str] = {}
+        for act in step:
+            label = str(act)
+            schema = domain.actions.get(act.action)
+            if schema is None:
+                return _fail(t, count, state, rule="skill", step=t, action=label,
+                             reason=f"unknown skill {act.action!r}")
+            try:
+                g = instantiate(domain, objects, schema, tuple(act.args))
+            except PddlError as e:
+                return _fail(t, count, state, rule="skill", step=t, action=label, reason=str(e))
+            if tuple(sorted(act.hands)) != g.hands:
+                return _fail(t, count, state, rule="hands", step=t, action=label,
+                             reason=f"claims hands {list(act.hands)} but occupies {list(g.hands)}")
+            for hand in g.hands:
+                if hand in busy:
+                    return _fail(t, count, state, rule="one-action-per-hand", step=t, hand=hand,
+                                 action=label, reason=f"the {hand} hand is already doing {busy[hand]}")
+                busy[hand] = label
+            unmet = sorted(g.pre - state)
+            if unmet:
+                return _fail(t, count, state, rule="precondition", step=t, hand=_hand(g), action=label,
+                             reason="precondition not met: " + " ".join(map(str, unmet)),
+                             unmet=tuple(map(str, unmet)))
+            for other in ground:
+                clash = sorted((g.delete & (other.pre | other.add)) | (other.delete & (g.pre | g.add)))
+                if clash:
+                    return _fail(t, count, state, rule="interference", step=t, hand=_hand(g),
+                                 action=label,
+                                 reason=f"interferes with {other} in the same step over "
+                                 + " ".join(map(str, clash)))
+            ground.append(g)
+        deleted = frozenset().union(*(g.delete for g in ground))
+        added = frozenset().union(*(g.add for g in ground))
+        state = (state - deleted) | added
+        count += len(ground)
+    unmet_goal = sorted(set(goal) - state)
+    if unmet_goal:
+        return _fail(len(plan.steps), count, state, rule="goal",
+                     reason="the true goal does not hold at the end: " + " ".join(map(str, unmet_goal)),
+                     unmet=tuple(map(str, unmet_goal)))
+    return ExecutionReport(success=True, steps_executed=len(plan.steps), actions_executed=count,
+                           final_state=tuple(str(a) for a in sorted(state)))
+
+
+def _hand(action: GroundAction) -> str | None:
+    return action.hands[0] if len(action.hands) == 1 else ("both" if action.hands else None)

@@ -1,0 +1,88 @@
+"""The typed PDDL model: STRIPS with typing and constants, the fragment the bimanual domain uses."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+ROOT_TYPE = "object"
+
+
+@dataclass(frozen=True, order=True)
+class Atom:
+    """A predicate applied to arguments: object names, or ?variables inside a schema."""
+
+    predicate: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.predicate, *self.args)) + ")"
+
+    def substitute(self, binding: Mapping[str, str]) -> Atom:
+        """Return the atom with every variable replaced by its binding."""
+        return Atom(self.predicate, tuple(binding.get(a, a) for a in self.args))
+
+
+@dataclass(frozen=True)
+class TypedName:
+    """A name with its type: a parameter (?h - hand) or an object (apple - object)."""
+
+    name: str
+    type: str = ROOT_TYPE
+
+
+@dataclass(frozen=True)
+class Predicate:
+    name: str
+    params: tuple[TypedName, ...]
+
+    @property
+    def arity(self) -> int:
+        return len(self.params)
+
+
+@dataclass(frozen=True)
+class ActionSchema:
+    """A lifted action: parameters, positive preconditions, add and delete effects."""
+
+    name: str
+    params: tuple[TypedName, ...]
+    precondition: tuple[Atom, ...]
+    add: tuple[Atom, ...]
+    delete: tuple[Atom, ...]
+
+
+@dataclass(frozen=True)
+class Domain:
+    name: str
+    types: Mapping[str, str]  # type -> parent type; the root maps to itself
+    constants: Mapping[str, str]  # constant -> type
+    predicates: Mapping[str, Predicate]
+    actions: Mapping[str, ActionSchema]
+    requirements: tuple[str, ...] = ()
+
+    def is_subtype(self, sub: str, sup: str) -> bool:
+        """Return whether type `sub` is `sup` or one of its descendants."""
+        seen = set()
+        while sub not in seen:
+            if sub == sup:
+                return True
+            seen.add(sub)
+            sub = self.types.get(sub, ROOT_TYPE)
+        return sup == ROOT_TYPE
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A planning problem: objects, initial atoms and a conjunctive positive goal."""
+
+    name: str
+    domain_name: str
+    objects: Mapping[str, str]  # object -> type
+    init: frozenset[Atom]
+    goal: tuple[Atom, ...]
+    metadata: Mapping[str, str] = field(default_factory=dict)
+
+    def all_objects(self, domain: Domain) -> dict[str, str]:
+        """Return the problem's objects together with the domain's constants."""
+        return {**domain.constants, **self.objects}

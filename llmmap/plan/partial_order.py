@@ -1,0 +1,95 @@
+"""From actions in sequence to a partial order, and from a partial order to parallel steps."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from llmmap.pddl.grounding import GroundAction
+from llmmap.plan.model import ParallelPlan, PlanAction, PlanStats
+
+
+def interfere(a: GroundAction, b: GroundAction) -> bool:
+    """Return whether two actions may not share a step: same hand, or one deletes what the other
+    needs or adds."""
+    if set(a.hands) & set(b.hands):
+        return True
+    return bool(a.delete & (b.pre | b.add) or b.delete & (a.pre | a.add))
+
+
+def must_precede(first: GroundAction, then: GroundAction) -> bool:
+    """Return whether `then`, coming after `first` in a valid sequence, must stay after it."""
+    return interfere(first, then) or bool(first.add & then.pre)
+
+
+def deorder(actions: Sequence[GroundAction]) -> set[tuple[int, int]]:
+    """Return the ordering edges a valid sequential plan keeps: every pair that interferes or
+    where the earlier one produces what the later one needs, the hand's own chain included.
+
+    Any linearisation of these edges, and any layering of them into steps, reaches the same
+    state, because only non-interfering actions are left unordered."""
+    return {
+        (i, j)
+        for j in range(len(actions))
+        for i in range(j)
+        if must_precede(actions[i], actions[j])
+    }
+
+
+def transitive_reduction(n: int, edges: set[tuple[int, int]]) -> set[tuple[int, int]]:
+    """Drop every edge implied by a longer path (edges go from lower to higher numbers)."""
+    succ: dict[int, set[int]] = {i: set() for i in range(n)}
+    for i, j in edges:
+        succ[i].add(j)
+    reach: dict[int, set[int]] = {}
+    for i in reversed(range(n)):
+        reach[i] = set()
+        for j in succ[i]:
+            reach[i] |= {j} | reach[j]
+    return {(i, j) for i, j in edges if not any(j in reach[k] for k in succ[i] if k != j)}
+
+
+def earliest_steps(n: int, edges: set[tuple[int, int]]) -> list[int]:
+    """Return each action's earliest step: one after the latest of its predecessors.
+
+    Edges run from lower to higher numbers, so by the time an edge into j is read every edge
+    into its source has been read already."""
+    step = [0] * n
+    for i, j in sorted(edges, key=lambda e: e[1]):
+        step[j] = max(step[j], step[i] + 1)
+    return step
+
+
+def to_plan_action(action: GroundAction) -> PlanAction:
+    return PlanAction(action=action.name, args=action.args, hands=action.hands)
+
+
+def plan_from_steps(steps: Sequence[Sequence[GroundAction]], stats: PlanStats) -> ParallelPlan:
+    """Build the plan of given steps, ordering only actions of different steps that depend."""
+    flat = [(t, a) for t, step in enumerate(steps) for a in step]
+    edges = {
+        (i, j)
+        for j, (tj, aj) in enumerate(flat)
+        for i, (ti, ai) in enumerate(flat[:j])
+        if ti < tj and must_precede(ai, aj)
+    }
+    return ParallelPlan(
+        makespan=len(steps),
+        steps=tuple(tuple(to_plan_action(a) for a in step) for step in steps),
+        order=tuple(sorted(transitive_reduction(len(flat), edges))),
+        stats=stats,
+    )
+
+
+def plan_from_sequence(actions: Sequence[GroundAction], stats: PlanStats) -> ParallelPlan:
+    """Deorder a sequential plan and schedule every action at its earliest step."""
+    step_of = earliest_steps(len(actions), deorder(actions))
+    makespan = max(step_of, default=-1) + 1
+    steps: list[list[GroundAction]] = [[] for _ in range(makespan)]
+    for a, t in zip(actions, step_of, strict=True):
+        steps[t].append(a)
+    return plan_from_steps(steps, stats)
+
+
+def sequential_plan(actions: Sequence[GroundAction], stats: PlanStats) -> ParallelPlan:
+    """Keep a sequential plan as it is: one action per step (the LLM+P ablation)."""
+    return plan_from_steps([[a] for a in actions], stats)

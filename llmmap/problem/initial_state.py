@@ -1,0 +1,57 @@
+"""The initial state that perception gives: objects, points and areas as PDDL atoms."""
+
+from __future__ import annotations
+
+from llmmap.domain import AREAS
+from llmmap.pddl.model import Atom
+from llmmap.scene.model import Area, Scene
+from llmmap.scene.recognizer import SceneLayout, recognize
+
+HOME_AREA = {"left": Area.LEFT, "right": Area.RIGHT}
+REACH = {"left": (Area.LEFT, Area.OVERLAP), "right": (Area.RIGHT, Area.OVERLAP)}
+
+
+def spot_name(object_name: str) -> str:
+    """Return the point where an object lies at the start: every object is always at some point."""
+    return f"{object_name}_spot"
+
+
+def scene_objects(scene: Scene) -> dict[str, str]:
+    """Return the PDDL objects of a scene with their types (hands are domain constants)."""
+    objects = {area: "area" for area in AREAS}
+    objects |= {p.name: "point" for p in scene.points}
+    for o in scene.objects:
+        objects[spot_name(o.name)] = "point"
+        objects[o.name] = "object"
+    return objects
+
+
+def initial_atoms(scene: Scene, layout: SceneLayout | None = None) -> frozenset[Atom]:
+    """Return the atoms true at the start, with areas from the recognizer."""
+    layout = layout or recognize(scene)
+    atoms = set()
+    for hand, areas in REACH.items():
+        atoms |= {Atom("control", (hand,)), Atom("available", (hand,))}
+        atoms.add(Atom("arm_at", (hand, HOME_AREA[hand].pddl_name)))
+        atoms |= {Atom("arm_access", (hand, a.pddl_name)) for a in areas}
+    for p in scene.points:
+        atoms.add(Atom("point_at", (p.name, layout.area_of(p.name).pddl_name)))
+        if p.accessible:
+            atoms.add(Atom("is_accessible", (p.name,)))
+        if p.releasable:
+            atoms.add(Atom("is_releasable", (p.name,)))
+    for o in scene.objects:
+        area = layout.area_of(o.name).pddl_name
+        spot = spot_name(o.name)
+        atoms |= {
+            Atom("object_at_area", (o.name, area)),
+            Atom("object_at_point", (o.name, spot)),
+            Atom("point_at", (spot, area)),
+            Atom("is_accessible", (spot,)),
+            Atom("is_releasable", (spot,)),
+            Atom("is_free", (o.name,)),
+        }
+        flags = {"is_graspable": o.graspable, "is_pushable": o.pushable,
+                 "is_container": o.container, "has_water": o.has_water}
+        atoms |= {Atom(pred, (o.name,)) for pred, on in flags.items() if on}
+    return frozenset(atoms)

@@ -1,0 +1,1 @@
+"""Scene understanding: the table scene and which hand can reach what."""

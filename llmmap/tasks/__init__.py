@@ -1,0 +1,1 @@
+"""The paper's task families as seeded generators of tasks."""

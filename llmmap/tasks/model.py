@@ -1,0 +1,46 @@
+"""A task: a scene, what a person asks for, and the goal they mean (the ground truth)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field
+
+from llmmap.scene.model import Frozen, Scene
+
+TASK_FORMAT = "llmmap.task/1"
+
+
+class ServeWaterTarget(Frozen):
+    kind: Literal["servewater"] = "servewater"
+    source_cup: str  # the cup with water, to be poured and stored
+    target_cup: str  # the empty cup, to be filled and served (kept held)
+    store_point: str
+    serve_point: str
+
+
+class ServeFruitTarget(Frozen):
+    kind: Literal["servefruit"] = "servefruit"
+    fruits: tuple[str, ...]
+    bowl: str
+    serve_point: str
+
+
+class StackBlockTarget(Frozen):
+    kind: Literal["stackblock"] = "stackblock"
+    piles: tuple[tuple[str, ...], ...]  # each pile bottom first
+    tray: str
+
+
+Target = Annotated[ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")]
+
+
+class Task(Frozen):
+    format: Literal["llmmap.task/1"] = TASK_FORMAT
+    family: str
+    seed: int
+    variant: str  # which of the family's layouts this is, e.g. "cups left/right, box left"
+    scene: Scene
+    instruction: str
+    goal_pddl: str
+    target: Target
