@@ -75,8 +75,14 @@ def execute(
         if i not in step_of or j not in step_of:
             return _fail(0, 0, state, rule="order", reason=f"order edge ({i}, {j}) names no action")
         if step_of[i] >= step_of[j]:
-            return _fail(0, 0, state, rule="order", step=step_of[j],
-                         reason=f"order edge ({i}, {j}) runs backwards in time")
+            return _fail(
+                0,
+                0,
+                state,
+                rule="order",
+                step=step_of[j],
+                reason=f"order edge ({i}, {j}) runs backwards in time",
+            )
     for t, step in enumerate(plan.steps):
         ground: list[GroundAction] = []
         busy: dict[str, str] = {}
@@ -84,44 +90,93 @@ def execute(
             label = str(act)
             schema = domain.actions.get(act.action)
             if schema is None:
-                return _fail(t, count, state, rule="skill", step=t, action=label,
-                             reason=f"unknown skill {act.action!r}")
+                return _fail(
+                    t,
+                    count,
+                    state,
+                    rule="skill",
+                    step=t,
+                    action=label,
+                    reason=f"unknown skill {act.action!r}",
+                )
             try:
                 g = instantiate(domain, objects, schema, tuple(act.args))
             except PddlError as e:
                 return _fail(t, count, state, rule="skill", step=t, action=label, reason=str(e))
             if tuple(sorted(act.hands)) != g.hands:
-                return _fail(t, count, state, rule="hands", step=t, action=label,
-                             reason=f"claims hands {list(act.hands)} but occupies {list(g.hands)}")
+                return _fail(
+                    t,
+                    count,
+                    state,
+                    rule="hands",
+                    step=t,
+                    action=label,
+                    reason=f"claims hands {list(act.hands)} but occupies {list(g.hands)}",
+                )
             for hand in g.hands:
                 if hand in busy:
-                    return _fail(t, count, state, rule="one-action-per-hand", step=t, hand=hand,
-                                 action=label, reason=f"the {hand} hand is already doing {busy[hand]}")
+                    return _fail(
+                        t,
+                        count,
+                        state,
+                        rule="one-action-per-hand",
+                        step=t,
+                        hand=hand,
+                        action=label,
+                        reason=f"the {hand} hand is already doing {busy[hand]}",
+                    )
                 busy[hand] = label
+            ground.append(g)
+        for i, g in enumerate(ground):
             unmet = sorted(g.pre - state)
             if unmet:
-                return _fail(t, count, state, rule="precondition", step=t, hand=_hand(g), action=label,
-                             reason="precondition not met: " + " ".join(map(str, unmet)),
-                             unmet=tuple(map(str, unmet)))
-            for other in ground:
-                clash = sorted((g.delete & (other.pre | other.add)) | (other.delete & (g.pre | g.add)))
+                return _fail(
+                    t,
+                    count,
+                    state,
+                    rule="precondition",
+                    step=t,
+                    hand=_hand(g),
+                    action=str(g),
+                    reason="precondition not met: " + " ".join(map(str, unmet)),
+                    unmet=tuple(map(str, unmet)),
+                )
+            for other in ground[:i]:
+                clash = sorted(
+                    (g.delete & (other.pre | other.add)) | (other.delete & (g.pre | g.add))
+                )
                 if clash:
-                    return _fail(t, count, state, rule="interference", step=t, hand=_hand(g),
-                                 action=label,
-                                 reason=f"interferes with {other} in the same step over "
-                                 + " ".join(map(str, clash)))
-            ground.append(g)
+                    return _fail(
+                        t,
+                        count,
+                        state,
+                        rule="interference",
+                        step=t,
+                        hand=_hand(g),
+                        action=str(g),
+                        reason=f"interferes with {other} in the same step over "
+                        + " ".join(map(str, clash)),
+                    )
         deleted = frozenset().union(*(g.delete for g in ground))
         added = frozenset().union(*(g.add for g in ground))
         state = (state - deleted) | added
         count += len(ground)
     unmet_goal = sorted(set(goal) - state)
     if unmet_goal:
-        return _fail(len(plan.steps), count, state, rule="goal",
-                     reason="the true goal does not hold at the end: " + " ".join(map(str, unmet_goal)),
-                     unmet=tuple(map(str, unmet_goal)))
-    return ExecutionReport(success=True, steps_executed=len(plan.steps), actions_executed=count,
-                           final_state=tuple(str(a) for a in sorted(state)))
+        return _fail(
+            len(plan.steps),
+            count,
+            state,
+            rule="goal",
+            reason="the true goal does not hold at the end: " + " ".join(map(str, unmet_goal)),
+            unmet=tuple(map(str, unmet_goal)),
+        )
+    return ExecutionReport(
+        success=True,
+        steps_executed=len(plan.steps),
+        actions_executed=count,
+        final_state=tuple(str(a) for a in sorted(state)),
+    )
 
 
 def _hand(action: GroundAction) -> str | None:

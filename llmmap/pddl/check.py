@@ -37,7 +37,9 @@ def atom_errors(domain: Domain, objects: dict[str, str], atom: Atom) -> list[str
         if arg not in objects:
             errors.append(f"{atom}: unknown object {arg!r}")
         elif not domain.is_subtype(objects[arg], param.type):
-            errors.append(f"{atom}: {arg!r} is a {objects[arg]}, {atom.predicate} needs a {param.type}")
+            errors.append(
+                f"{atom}: {arg!r} has type {objects[arg]}, {atom.predicate} needs type {param.type}"
+            )
     return errors
 
 

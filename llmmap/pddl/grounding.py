@@ -56,14 +56,16 @@ def instantiate(
     """Bind a schema to arguments, checking arity, names and types."""
     if len(args) != len(schema.params):
         names = " ".join(f"{p.name} - {p.type}" for p in schema.params)
-        raise PddlError(f"{schema.name} takes {len(schema.params)} arguments ({names}), got {len(args)}")
+        raise PddlError(
+            f"{schema.name} takes {len(schema.params)} arguments ({names}), got {len(args)}"
+        )
     for arg, param in zip(args, schema.params, strict=True):
         if arg not in objects:
             raise PddlError(f"({schema.name} {' '.join(args)}): unknown object {arg!r}")
         if not domain.is_subtype(objects[arg], param.type):
             raise PddlError(
-                f"({schema.name} {' '.join(args)}): {arg!r} is a {objects[arg]}, "
-                f"{param.name} needs a {param.type}"
+                f"({schema.name} {' '.join(args)}): {arg!r} has type {objects[arg]}, "
+                f"{param.name} needs type {param.type}"
             )
     binding = {p.name: a for p, a in zip(schema.params, args, strict=True)}
     return _ground(domain, objects, schema, binding)
@@ -150,7 +152,9 @@ def _bindings(
             yield from _by_type(binding, free, types, by_type)
             return
         # Join the atom with the most bound arguments first: it prunes the most.
-        atom = max(remaining, key=lambda a: sum(t in binding or not t.startswith("?") for t in a.args))
+        atom = max(
+            remaining, key=lambda a: sum(t in binding or not t.startswith("?") for t in a.args)
+        )
         rest = [a for a in remaining if a is not atom]
         for fact in facts_by_pred.get(atom.predicate, ()):
             if len(fact.args) == len(atom.args):
@@ -162,7 +166,10 @@ def _bindings(
 
 
 def _by_type(
-    binding: dict[str, str], free: list[str], types: Mapping[str, str], by_type: Mapping[str, list[str]]
+    binding: dict[str, str],
+    free: list[str],
+    types: Mapping[str, str],
+    by_type: Mapping[str, list[str]],
 ) -> Iterator[dict[str, str]]:
     if not free:
         yield binding

@@ -96,7 +96,9 @@ def _typed_list(syms: list[Sym], what: str) -> list[TypedName]:
 
 def _atom(expr: Expr | Sym, what: str) -> Atom:
     if isinstance(expr, Sym):
-        raise PddlError(f"{what} line {expr.line}: expected an atom like (pred a b), found {expr.text!r}")
+        raise PddlError(
+            f"{what} line {expr.line}: expected an atom like (pred a b), found {expr.text!r}"
+        )
     syms = _symbols(expr, what)
     if not syms:
         raise PddlError(f"{what} line {expr.line}: empty atom ()")
@@ -173,7 +175,9 @@ def parse_domain(text: str) -> Domain:
                 if not isinstance(p, Expr):
                     raise PddlError(f"{what} line {p.line}: expected (predicate ?x - type)")
                 syms = _symbols(p, what)
-                predicates[syms[0].text] = Predicate(syms[0].text, tuple(_typed_list(syms[1:], what)))
+                predicates[syms[0].text] = Predicate(
+                    syms[0].text, tuple(_typed_list(syms[1:], what))
+                )
         elif head == ":action":
             action = _parse_action(item, what)
             actions[action.name] = action

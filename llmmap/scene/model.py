@@ -7,12 +7,12 @@ robot's right to its left, z up.  The camera looks along +x, so the robot's left
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 
-class Area(str, Enum):
+class Area(StrEnum):
     LEFT = "left"
     OVERLAP = "overlap"
     RIGHT = "right"
@@ -94,7 +94,7 @@ class SceneObject(Frozen):
     has_water: bool = False
 
 
-class PointKind(str, Enum):
+class PointKind(StrEnum):
     HAND_ORIGIN = "hand_origin"
     STORE = "store"
     SERVE = "serve"

@@ -1,14 +1,14 @@
-"""The rule-based area recognizer of the paper: positions or detector boxes against the area lines."""
+"""The rule-based area recognizer of the paper: positions or boxes against the area lines."""
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 from llmmap.errors import SceneError
-from llmmap.scene.model import AreaLines, Area, BoundingBox, Frozen, Position, Scene
+from llmmap.scene.model import Area, AreaLines, BoundingBox, Frozen, Position, Scene
 
 
-class Evidence(str, Enum):
+class Evidence(StrEnum):
     POSITION = "position"
     BBOX = "bbox"
 
@@ -69,13 +69,17 @@ def area_from_bbox(box: BoundingBox, lines: AreaLines) -> tuple[Area, str | None
 
 
 def recognize(scene: Scene, prefer: Evidence = Evidence.BBOX) -> SceneLayout:
-    """Assign every object and point to an area, from its box when it has one and boxes are preferred."""
+    """Assign every object and point to an area, from its box where it has one (if preferred)."""
     items = []
     for thing in (*scene.objects, *scene.points):
         if prefer == Evidence.BBOX and thing.bbox is not None:
             area, line = area_from_bbox(thing.bbox, scene.lines)
-            items.append(Recognition(name=thing.name, area=area, evidence=Evidence.BBOX, straddles=line))
+            items.append(
+                Recognition(name=thing.name, area=area, evidence=Evidence.BBOX, straddles=line)
+            )
         else:
             area = area_from_position(thing.position, scene.lines)
             items.append(Recognition(name=thing.name, area=area, evidence=Evidence.POSITION))
-    return SceneLayout(items=tuple(items), human_area=area_from_position(scene.human.position, scene.lines))
+    return SceneLayout(
+        items=tuple(items), human_area=area_from_position(scene.human.position, scene.lines)
+    )

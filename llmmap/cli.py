@@ -1,0 +1,160 @@
+"""The `llmmap` command: human-readable by default, JSON for tools, one clear line on errors."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from llmmap.errors import InputError, LlmmapError
+
+EXIT_INTERRUPTED = 130
+
+
+def _console():
+    from rich.console import Console
+
+    return Console()
+
+
+def _load_task(args: argparse.Namespace):
+    from llmmap.formats import read_task
+    from llmmap.tasks.registry import generate
+
+    if getattr(args, "task_file", None):
+        return read_task(args.task_file)
+    if args.task is None:
+        raise InputError("name a task with --task FAMILY --seed N, or give --task-file FILE")
+    return generate(args.task, args.seed)
+
+
+def cmd_tasks(args: argparse.Namespace) -> int:
+    from llmmap.tasks.registry import FAMILIES
+
+    if args.json:
+        print(json.dumps({name: spec.description for name, spec in FAMILIES.items()}, indent=2))
+        return 0
+    from rich.table import Table
+
+    table = Table("family", "what it asks for")
+    for name, spec in FAMILIES.items():
+        table.add_row(name, spec.description)
+    _console().print(table)
+    return 0
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from llmmap.formats import write_json_model
+    from llmmap.tasks.registry import generate
+
+    task = generate(args.task, args.seed)
+    if args.output:
+        write_json_model(args.output, task)
+        print(f"wrote {args.output}: {task.family} seed {task.seed} ({task.variant})")
+    else:
+        print(task.model_dump_json(indent=2))
+    return 0
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from llmmap.formats import write_json_model
+    from llmmap.pipeline import plan_task
+
+    task = _load_task(args)
+    run = plan_task(task, planner=args.planner, timeout=args.timeout)
+    if args.json:
+        write_json_model(args.json, run.plan)
+    if args.pddl_dir:
+        from llmmap.domain import domain_text
+
+        out = Path(args.pddl_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "domain.pddl").write_text(domain_text())
+        (out / "problem.pddl").write_text(run.problem_pddl)
+    from llmmap.render.terminal import print_run
+
+    print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
+    return 0 if run.report.success else 1
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from llmmap.execute.ground_truth import validate
+    from llmmap.formats import read_plan, read_task
+
+    task = read_task(args.task_file)
+    report = validate(task, read_plan(args.plan_file))
+    if args.json:
+        print(report.model_dump_json(indent=2))
+    elif report.success:
+        print(
+            f"valid: {report.steps_executed} steps, {report.actions_executed} actions, "
+            "true goal reached"
+        )
+    else:
+        print(f"invalid: {report.failure}")
+    return 0 if report.success else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from llmmap import __version__
+    from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
+
+    parser = argparse.ArgumentParser(
+        prog="llmmap",
+        description="Bimanual robot task planning: scene + instruction → verified "
+        "two-hand parallel plan.",
+    )
+    parser.add_argument("--version", action="version", version=f"llmmap {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("tasks", help="list the task families")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=cmd_tasks)
+
+    p = sub.add_parser("generate", help="make a seeded random task and write it as JSON")
+    p.add_argument("--task", required=True, metavar="FAMILY")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-o", "--output", metavar="FILE", help="task file to write (default: stdout)")
+    p.set_defaults(run=cmd_generate)
+
+    p = sub.add_parser("plan", help="write the problem, plan it and check the plan")
+    p.add_argument("--task", metavar="FAMILY", help="generate a task of this family")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--task-file", metavar="FILE", help="plan a task file instead")
+    p.add_argument("--planner", default="optimal", choices=planner_names())
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="SECONDS",
+        help="planner deadline (default %(default)s)",
+    )
+    p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
+    p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
+    p.set_defaults(run=cmd_plan)
+
+    p = sub.add_parser("validate", help="execute a plan against a task's true scene and goal")
+    p.add_argument("task_file", metavar="TASK.json")
+    p.add_argument("plan_file", metavar="PLAN.json")
+    p.add_argument("--json", action="store_true", help="print the execution report as JSON")
+    p.set_defaults(run=cmd_validate)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except LlmmapError as e:
+        print(f"llmmap: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("llmmap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
