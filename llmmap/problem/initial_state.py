@@ -51,7 +51,11 @@ def initial_atoms(scene: Scene, layout: SceneLayout | None = None) -> frozenset[
             Atom("is_releasable", (spot,)),
             Atom("is_free", (o.name,)),
         }
-        flags = {"is_graspable": o.graspable, "is_pushable": o.pushable,
-                 "is_container": o.container, "has_water": o.has_water}
+        flags = {
+            "is_graspable": o.graspable,
+            "is_pushable": o.pushable,
+            "is_container": o.container,
+            "has_water": o.has_water,
+        }
         atoms |= {Atom(pred, (o.name,)) for pred, on in flags.items() if on}
     return frozenset(atoms)

@@ -32,7 +32,9 @@ class StackBlockTarget(Frozen):
     tray: str
 
 
-Target = Annotated[ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")]
+Target = Annotated[
+    ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")
+]
 
 
 class Task(Frozen):
