@@ -2,7 +2,7 @@
 ;
 ; Two hands, LEFT and RIGHT, work on a table cut into three areas: each hand
 ; reaches its own side and the overlap in the middle (arm_access).  Every
-; graspable or pushable object is, at any moment, at exactly one point (lying
+; graspable or bulky object is, at any moment, at exactly one point (lying
 ; there or held there by a hand), held above another object, or resting on or
 ; in another object.  Knowing that point lets every skill delete the old
 ; location without quantified effects, so the domain stays plain STRIPS with
@@ -35,7 +35,7 @@
     (point_at ?p - point ?a - area)
     ; what the task families need beyond Table I
     (is_container ?o - object)        ; a cup or a bowl: takes water or fruit
-    (is_pushable ?o - object)         ; too big for one hand, can be slid over the table
+    (is_bulky ?o - object)            ; too big for one hand: slid by one, lifted only by two
     (has_water ?o - object)
     (above ?o1 - object ?o2 - object) ; o1 is held right over o2, ready to be placed
     (on ?o1 - object ?o2 - object)    ; o1 rests on (a block) or in (a bowl) o2
@@ -64,7 +64,7 @@
 
   (:action push
     :parameters (?h - hand ?o - object ?from - point ?froma - area ?to - point ?toa - area)
-    :precondition (and (control ?h) (available ?h) (is_pushable ?o) (is_free ?o)
+    :precondition (and (control ?h) (available ?h) (is_bulky ?o) (is_free ?o)
                        (object_at_point ?o ?from) (point_at ?from ?froma) (object_at_area ?o ?froma)
                        (arm_access ?h ?froma) (arm_access ?h ?toa)
                        (is_accessible ?to) (point_at ?to ?toa))
@@ -104,7 +104,7 @@
   (:action co_hold
     :parameters (?o - object ?p - point ?a - area)
     :precondition (and (control left) (control right) (available left) (available right)
-                       (is_free ?o) (object_at_point ?o ?p) (point_at ?p ?a)
+                       (is_bulky ?o) (is_free ?o) (object_at_point ?o ?p) (point_at ?p ?a)
                        (object_at_area ?o ?a) (arm_access left ?a) (arm_access right ?a))
     :effect (and (lifting ?o left) (lifting ?o right) (not (available left))
                  (not (available right)) (not (is_free ?o))))

@@ -1,1 +1,1 @@
-"""Showing plans to people: terminal tables now, pictures later."""
+"""Showing plans to people: the terminal table, the Gantt chart, the plan graph and the scene."""
