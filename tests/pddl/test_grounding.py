@@ -1,4 +1,7 @@
+from dataclasses import replace
+
 from llmmap.pddl.grounding import ground
+from llmmap.pddl.model import Atom
 
 
 def test_grounding_keeps_only_reachable_and_typed_actions(domain, handover_problem):
@@ -16,7 +19,8 @@ def test_grounding_keeps_only_reachable_and_typed_actions(domain, handover_probl
 
 
 def test_hands_of_single_and_joint_skills(domain, handover_problem):
-    task = ground(domain, handover_problem)
+    with_bulky = replace(handover_problem, init=handover_problem.init | {Atom("is_bulky", ("b2",))})
+    task = ground(domain, with_bulky)
     by_name = {}
     for a in task.actions:
         by_name.setdefault(a.name, set()).add(a.hands)
