@@ -62,12 +62,13 @@
                        (object_at_point ?o ?p) (point_at ?p ?a) (is_releasable ?p))
     :effect (and (not (lifting ?o ?h)) (available ?h) (is_free ?o)))
 
+  ; Sliding leaves the object lying at the target, so it must be a point where it may stay.
   (:action push
     :parameters (?h - hand ?o - object ?from - point ?froma - area ?to - point ?toa - area)
     :precondition (and (control ?h) (available ?h) (is_bulky ?o) (is_free ?o)
                        (object_at_point ?o ?from) (point_at ?from ?froma) (object_at_area ?o ?froma)
                        (arm_access ?h ?froma) (arm_access ?h ?toa)
-                       (is_accessible ?to) (point_at ?to ?toa))
+                       (is_accessible ?to) (is_releasable ?to) (point_at ?to ?toa))
     :effect (and (not (object_at_point ?o ?from)) (not (object_at_area ?o ?froma))
                  (object_at_point ?o ?to) (object_at_area ?o ?toa)))
 

@@ -1,0 +1,51 @@
+"""A pinhole-like camera over the table, so generated scenes carry detector boxes.
+
+The camera sits at the robot's head and looks along +x, down onto the table: the robot's
+left (larger y) is on the image's left (smaller u), and the far edge of the table (larger x)
+is near the top of the image (smaller v).  Columns are fixed by the area lines, so that a
+point on a line on the table projects onto the same line in the image.
+"""
+
+from __future__ import annotations
+
+from llmmap.scene.model import AreaLines, BoundingBox, Frozen, Position
+
+
+class Camera(Frozen):
+    """An affine table-to-image map: u from y through the area lines, v from x."""
+
+    lines: AreaLines = AreaLines()
+    v_near: float = 460.0  # the row of the near table edge, x = x_near
+    x_near: float = 0.3
+    v_per_m: float = 300.0  # rows per metre away from the robot
+
+    @property
+    def u_per_m(self) -> float:
+        """Columns per metre towards the robot's right (positive: y falls as u grows)."""
+        return (self.lines.right_u - self.lines.left_u) / (self.lines.left_y - self.lines.right_y)
+
+    def project(self, position: Position) -> tuple[float, float]:
+        """Return the pixel (u, v) of a point on the table."""
+        u = self.lines.left_u + (self.lines.left_y - position.y) * self.u_per_m
+        v = self.v_near - (position.x - self.x_near) * self.v_per_m
+        return u, v
+
+
+DEFAULT_CAMERA = Camera()
+
+
+def bbox_for(position: Position, size: float, camera: Camera = DEFAULT_CAMERA) -> BoundingBox:
+    """Return the box a detector would draw around an object `size` metres across.
+
+    The box is centred on the object's projection, so an object close to a line gets a box
+    that straddles it while its centre stays on the object's own side.  Pixels are rounded
+    to a tenth, as detectors report them.
+    """
+    u, v = camera.project(position)
+    du, dv = size / 2 * camera.u_per_m, size / 2 * camera.v_per_m
+    return BoundingBox(
+        u_min=round(u - du, 1),
+        v_min=round(v - dv, 1),
+        u_max=round(u + du, 1),
+        v_max=round(v + dv, 1),
+    )

@@ -1,0 +1,133 @@
+"""ServeFruit: put the apple and the banana in the bowl and serve the bowl with both hands."""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Iterable
+
+from llmmap.pddl.model import Atom
+from llmmap.pddl.writer import goal_to_pddl
+from llmmap.scene.model import Area, Frozen, PointKind, Position, Scene, ScenePoint
+from llmmap.tasks.common import (
+    HUMAN_WORDS,
+    Placer,
+    fixed_spots,
+    hand_origins,
+    handover_points,
+    human_in_front_of,
+    in_front_of_human,
+    make_object,
+    pick_variant,
+)
+from llmmap.tasks.model import ServeFruitTarget, Task
+
+FAMILY = "servefruit"
+DESCRIPTION = (
+    "put the apple and the banana in the bowl, push the bowl to the middle and serve it to "
+    "the human with both hands"
+)
+FRUIT_COLOR = {"apple": "red", "banana": "yellow"}
+FRUIT_SIZE = {"apple": 0.07, "banana": 0.14}
+BOWL_SIZE = 0.16
+SERVE_Z = 1.0
+
+
+class Layout(Frozen):
+    apple: Area
+    banana: Area
+    bowl: Area
+
+    @property
+    def label(self) -> str:
+        return f"apple {self.apple.value}, banana {self.banana.value}, bowl {self.bowl.value}"
+
+
+_L, _R = Area.LEFT, Area.RIGHT
+VARIANTS = tuple(
+    Layout(apple=apple, banana=banana, bowl=bowl)
+    for apple, banana in ((_L, _L), (_R, _R), (_L, _R), (_R, _L))
+    for bowl in (_L, _R)
+)
+
+# {f1}/{f2} are the fruits in the order the sentence names them.
+TEMPLATES = (
+    "serve the {f1} and the {f2} in the bowl to the {human}",
+    "{put} the {f1} and the {f2} into the bowl and bring the bowl to the {human}",
+    "the {human} would like some fruit: {put} the {f1} and the {f2} in the bowl and hand it "
+    "over with both hands",
+    "fill the bowl with the {f1} and the {f2}, then carry it to the {human}",
+    "give the {human} the bowl with the {f1} and the {f2} in it",
+    "{put} both fruits, the {f1} and the {f2}, in the red bowl and serve it to the {human}",
+)
+
+
+TABLE_CENTRE = Position(x=0.7, y=0.0)
+
+
+def goal(fruits: Iterable[str], bowl: str, serve: str) -> tuple[Atom, ...]:
+    """Every fruit in the bowl, the bowl held up by both hands at the serve point."""
+    return (
+        *(Atom("on", (f, bowl)) for f in sorted(fruits)),
+        Atom("object_at_point", (bowl, serve)),
+        *(Atom("lifting", (bowl, hand)) for hand in ("left", "right")),
+    )
+
+
+def generate(seed: int) -> Task:
+    rng = random.Random(seed)
+    layout = pick_variant(VARIANTS, seed)
+    # The bowl is served with both hands, which only meet in the overlap area.
+    human = human_in_front_of(rng, Area.OVERLAP)
+    placer = Placer(rng, [*fixed_spots(), (TABLE_CENTRE, BOWL_SIZE)])
+    bowl = make_object(
+        "bowl",
+        "bowl",
+        placer.place(layout.bowl, BOWL_SIZE),
+        BOWL_SIZE,
+        color="red",
+        graspable=False,
+        pushable=True,
+        container=True,
+    )
+    fruit = tuple(
+        make_object(
+            name,
+            "fruit",
+            placer.place(area, FRUIT_SIZE[name]),
+            FRUIT_SIZE[name],
+            color=FRUIT_COLOR[name],
+        )
+        for name, area in (("apple", layout.apple), ("banana", layout.banana))
+    )
+    serve = ScenePoint(
+        name="serve_point",
+        kind=PointKind.SERVE,
+        label="the serve point in front of the human",
+        position=in_front_of_human(human, SERVE_Z),
+        releasable=False,
+    )
+    # Fruit may not be let go in the overlap except into the bowl; the bowl is pushed to
+    # the table's centre, the one overlap point where something may be left.
+    handovers = handover_points(releasable=False)
+    centre = ScenePoint(
+        name="table_centre",
+        kind=PointKind.HANDOVER,
+        label="the middle of the table, where the bowl is pushed to",
+        position=TABLE_CENTRE,
+    )
+    points = (*hand_origins(), serve, *handovers, centre)
+    scene = Scene(objects=(*fruit, bowl), points=points, human=human)
+    target = ServeFruitTarget(fruits=("apple", "banana"), bowl=bowl.name, serve_point=serve.name)
+    f1, f2 = rng.sample(target.fruits, 2)
+    instruction = rng.choice(TEMPLATES).format(
+        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
+    )
+    return Task(
+        family=FAMILY,
+        seed=seed,
+        variant=layout.label,
+        scene=scene,
+        instruction=instruction,
+        goal_pddl=goal_to_pddl(goal(target.fruits, target.bowl, target.serve_point)),
+        target=target,
+    )
