@@ -53,7 +53,7 @@ def initial_atoms(scene: Scene, layout: SceneLayout | None = None) -> frozenset[
         }
         flags = {
             "is_graspable": o.graspable,
-            "is_bulky": o.pushable,
+            "is_bulky": o.bulky,
             "is_container": o.container,
             "has_water": o.has_water,
         }

@@ -35,7 +35,7 @@ def _object_line(o: SceneObject, layout: SceneLayout) -> str:
         name
         for name, on in (
             ("graspable", o.graspable),
-            ("pushable", o.pushable),
+            ("bulky: pushed by one hand, lifted by both", o.bulky),
             ("container", o.container),
             ("has water", o.has_water),
         )

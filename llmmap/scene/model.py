@@ -89,7 +89,7 @@ class SceneObject(Frozen):
     position: Position
     bbox: BoundingBox | None = None
     graspable: bool = True
-    pushable: bool = False
+    bulky: bool = False  # too big for one hand: pushed by one, lifted by two
     container: bool = False
     has_water: bool = False
 

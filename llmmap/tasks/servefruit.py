@@ -86,7 +86,7 @@ def generate(seed: int) -> Task:
         BOWL_SIZE,
         color="red",
         graspable=False,
-        pushable=True,
+        bulky=True,
         container=True,
     )
     fruit = tuple(

@@ -29,10 +29,10 @@ def test_every_object_and_point_is_described_with_its_area():
     assert "Boxes on a line" not in text
 
 
-def test_the_bowl_is_pushable_but_not_graspable():
+def test_the_bowl_is_bulky_and_not_graspable():
     scene = generate("servefruit", 0).scene
     line = next(s for s in describe_scene(scene, recognize(scene)).splitlines() if "- bowl:" in s)
-    assert "pushable" in line and "not graspable" in line
+    assert "bulky" in line and "not graspable" in line
 
 
 def test_boxes_on_a_line_are_listed():

@@ -217,7 +217,7 @@ def test_points_have_the_right_affordances():
     assert all(p.accessible for p in fruit.points_of(PointKind.HANDOVER))
     assert stack.point("tray").releasable
     bowl = fruit.object("bowl")
-    assert bowl.pushable and bowl.container and not bowl.graspable
+    assert bowl.bulky and bowl.container and not bowl.graspable
     assert water.object("blue_cup").has_water and not water.object("yellow_cup").has_water
 
 
