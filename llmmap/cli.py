@@ -76,7 +76,29 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.render.terminal import print_run
 
     print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
+    if args.show:
+        _print_pictures(_pictures(run.plan, task, args.show))
     return 0 if run.report.success else 1
+
+
+def _pictures(plan, task, out_dir: str) -> dict[str, Path]:
+    try:
+        from llmmap.render.pictures import render_plan_pictures
+    except ImportError as e:  # matplotlib is a dependency, but an install can lack it
+        raise InputError(f"pictures need matplotlib ({e}); pip install matplotlib") from None
+    return render_plan_pictures(plan, task, out_dir)
+
+
+def _print_pictures(written: dict[str, Path]) -> None:
+    for name, path in written.items():
+        print(f"wrote {name}: {path}")
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    from llmmap.formats import read_plan, read_task
+
+    _print_pictures(_pictures(read_plan(args.plan_file), read_task(args.task_file), args.output))
+    return 0
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -133,7 +155,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
+    p.add_argument(
+        "--show",
+        nargs="?",
+        const="pictures",
+        metavar="DIR",
+        help="draw the Gantt chart, plan graph and scene into DIR (default: pictures)",
+    )
     p.set_defaults(run=cmd_plan)
+
+    p = sub.add_parser("show", help="draw a plan: Gantt chart per hand, plan graph, scene")
+    p.add_argument("plan_file", metavar="PLAN.json")
+    p.add_argument("--task-file", required=True, metavar="TASK.json")
+    p.add_argument(
+        "-o",
+        "--output",
+        default="pictures",
+        metavar="DIR",
+        help="folder for the pictures (default: %(default)s)",
+    )
+    p.set_defaults(run=cmd_show)
 
     p = sub.add_parser("validate", help="execute a plan against a task's true scene and goal")
     p.add_argument("task_file", metavar="TASK.json")
