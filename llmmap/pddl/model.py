@@ -61,8 +61,15 @@ class Domain:
     actions: Mapping[str, ActionSchema]
     requirements: tuple[str, ...] = ()
 
+    # Types listed in (:types ...) without a parent. When `object` itself is listed among them,
+    # as in the paper's (:types hand area point object), it names the things on the table
+    # beside hands, areas and points, not everything: a hand is then no `object`.
+    top_level: frozenset[str] = frozenset()
+
     def is_subtype(self, sub: str, sup: str) -> bool:
         """Return whether type `sub` is `sup` or one of its descendants."""
+        if sup == ROOT_TYPE and ROOT_TYPE in self.top_level:
+            return self._under_object(sub)
         seen = set()
         while sub not in seen:
             if sub == sup:
@@ -70,6 +77,17 @@ class Domain:
             seen.add(sub)
             sub = self.types.get(sub, ROOT_TYPE)
         return sup == ROOT_TYPE
+
+    def _under_object(self, sub: str) -> bool:
+        seen = set()
+        while sub not in seen and sub in self.types:
+            if sub == ROOT_TYPE:
+                return True
+            if sub in self.top_level:
+                return False
+            seen.add(sub)
+            sub = self.types[sub]
+        return False
 
 
 @dataclass(frozen=True)

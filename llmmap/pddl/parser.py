@@ -73,8 +73,8 @@ def _symbols(expr: Expr, what: str) -> list[Sym]:
     return syms
 
 
-def _typed_list(syms: list[Sym], what: str) -> list[TypedName]:
-    """Read `a b - t c - u d` into typed names; untyped names get the root type."""
+def _typed_list(syms: list[Sym], what: str, default_type: str = ROOT_TYPE) -> list[TypedName]:
+    """Read `a b - t c - u d` into typed names; untyped names get the default type."""
     out: list[TypedName] = []
     pending: list[str] = []
     i = 0
@@ -90,7 +90,7 @@ def _typed_list(syms: list[Sym], what: str) -> list[TypedName]:
             continue
         pending.append(syms[i].text)
         i += 1
-    out.extend(TypedName(n, ROOT_TYPE) for n in pending)
+    out.extend(TypedName(n, default_type) for n in pending)
     return out
 
 
@@ -154,6 +154,7 @@ def parse_domain(text: str) -> Domain:
     expr = read_sexpr(text, what)
     name = _check_define(expr, "domain", what)
     types: dict[str, str] = {ROOT_TYPE: ROOT_TYPE}
+    top_level: set[str] = set()
     constants: dict[str, str] = {}
     predicates: dict[str, Predicate] = {}
     actions: dict[str, ActionSchema] = {}
@@ -165,9 +166,11 @@ def parse_domain(text: str) -> Domain:
         if head == ":requirements":
             requirements = tuple(s.text for s in _symbols(item, what)[1:])
         elif head == ":types":
-            for t in _typed_list(_symbols(item, what)[1:], what):
+            for t in _typed_list(_symbols(item, what)[1:], what, default_type=""):
                 if t.name != ROOT_TYPE:
-                    types[t.name] = t.type
+                    types[t.name] = t.type or ROOT_TYPE
+                if not t.type:
+                    top_level.add(t.name)
         elif head == ":constants":
             constants.update((t.name, t.type) for t in _typed_list(_symbols(item, what)[1:], what))
         elif head == ":predicates":
@@ -183,7 +186,9 @@ def parse_domain(text: str) -> Domain:
             actions[action.name] = action
         else:
             raise PddlError(f"{what} line {item.line}: section {head} is not supported")
-    return Domain(name, types, constants, predicates, actions, requirements)
+    return Domain(
+        name, types, constants, predicates, actions, requirements, frozenset(top_level)
+    )
 
 
 def _parse_action(expr: Expr, what: str) -> ActionSchema:

@@ -18,6 +18,8 @@ def test_a_good_problem_has_no_errors(domain, handover_problem):
         (Atom("on", ("b2",)), "on takes 2 arguments, got 1"),
         (Atom("on", ("b2", "b9")), "unknown object 'b9'"),
         (Atom("lifting", ("b1", "tray")), "'tray' has type point, lifting needs type hand"),
+        # `object` is listed beside hand, area and point, so a hand is not an object.
+        (Atom("on", ("left", "b1")), "'left' has type hand, on needs type object"),
     ],
 )
 def test_goal_errors_are_named(domain, handover_problem, atom, message):
