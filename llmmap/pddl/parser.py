@@ -186,9 +186,7 @@ def parse_domain(text: str) -> Domain:
             actions[action.name] = action
         else:
             raise PddlError(f"{what} line {item.line}: section {head} is not supported")
-    return Domain(
-        name, types, constants, predicates, actions, requirements, frozenset(top_level)
-    )
+    return Domain(name, types, constants, predicates, actions, requirements, frozenset(top_level))
 
 
 def _parse_action(expr: Expr, what: str) -> ActionSchema:
