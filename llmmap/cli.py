@@ -58,12 +58,43 @@ def cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _llm_options(args: argparse.Namespace):
+    from llmmap.llm.registry import LlmOptions
+
+    if args.max_repairs < 0 or args.threads < 1 or args.llm_timeout <= 0:
+        raise InputError("--max-repairs must be >= 0, --threads >= 1, --llm-timeout > 0")
+    return LlmOptions(
+        base_url=args.base_url,
+        timeout_s=args.llm_timeout,
+        threads=args.threads,
+        constrain=args.llm_constrain,
+        record=args.llm_record,
+    )
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.formats import write_json_model
-    from llmmap.pipeline import plan_task
+    from llmmap.pipeline import plan_task, plan_task_directly
+    from llmmap.problem.llm_writer import WriterMode
 
     task = _load_task(args)
-    run = plan_task(task, planner=args.planner, timeout=args.timeout)
+    options = _llm_options(args)
+    if args.direct:
+        if args.llm == "builtin":
+            raise InputError(
+                "--direct needs a model: --llm openai:MODEL, local:PATH or replay:FILE"
+            )
+        run = plan_task_directly(task, args.llm, options)
+    else:
+        run = plan_task(
+            task,
+            llm=args.llm,
+            planner=args.planner,
+            timeout=args.timeout,
+            llm_options=options,
+            llm_mode=WriterMode(args.llm_mode),
+            max_repairs=args.max_repairs,
+        )
     if args.json:
         write_json_model(args.json, run.plan)
     if args.pddl_dir:
@@ -119,6 +150,54 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0 if report.success else 1
 
 
+def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("problem writing by an LLM")
+    g.add_argument(
+        "--llm",
+        default="builtin",
+        metavar="SPEC",
+        help="builtin (default, offline) | openai:MODEL | local:PATH.gguf | replay:FILE",
+    )
+    g.add_argument(
+        "--base-url",
+        metavar="URL",
+        help="OpenAI-compatible server (default: $LLMMAP_BASE_URL, else OpenAI)",
+    )
+    g.add_argument(
+        "--llm-timeout",
+        type=float,
+        default=300.0,
+        metavar="SECONDS",
+        help="abandon a request after this long (default %(default)s)",
+    )
+    g.add_argument(
+        "--max-repairs",
+        type=int,
+        default=3,
+        metavar="N",
+        help="send errors back to the model at most N times (default %(default)s)",
+    )
+    g.add_argument(
+        "--llm-mode",
+        choices=("problem", "goal"),
+        default="problem",
+        help="the model writes the whole problem (as in the paper) or only the goal",
+    )
+    g.add_argument(
+        "--llm-constrain",
+        choices=("auto", "none", "grammar", "json"),
+        default="auto",
+        help="constrain the answer with a grammar or JSON schema (default auto)",
+    )
+    g.add_argument("--threads", type=int, default=1, help="threads for a local model (default 1)")
+    g.add_argument("--llm-record", metavar="FILE", help="record every call as JSON Lines")
+    g.add_argument(
+        "--direct",
+        action="store_true",
+        help="LLM-direct baseline: the model writes the plan itself, no planner",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     from llmmap import __version__
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
@@ -154,6 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="planner deadline (default %(default)s)",
     )
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
+    _add_llm_arguments(p)
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
     p.add_argument(
         "--show",

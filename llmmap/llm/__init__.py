@@ -1,0 +1,1 @@
+"""Language models behind one small interface: a backend completes a chat request."""
