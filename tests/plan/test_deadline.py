@@ -1,0 +1,103 @@
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
+from llmmap.plan.deadline import run_with_deadline
+
+
+def double(x: int) -> int:
+    return 2 * x
+
+
+def hang(pid_file: str) -> None:
+    # One grandchild stays in the child's group, one leaves it as engines do.
+    kept = subprocess.Popen(["sleep", "100"])
+    escaped = subprocess.Popen(["sleep", "100"], start_new_session=True)
+    Path(pid_file).write_text(f"{kept.pid} {escaped.pid} {os.getcwd()}")
+    time.sleep(100)
+
+
+def exit_hard() -> None:
+    os._exit(3)
+
+
+def raise_unsolvable() -> None:
+    raise Unsolvable("no plan reaches the goal")
+
+
+def divide_by_zero() -> float:
+    return 1 / 0
+
+
+def unpicklable() -> object:
+    return lambda: None
+
+
+def litter() -> str:
+    Path("output.sas").write_text("junk")
+    return os.getcwd()
+
+
+def _dead(pid: int) -> bool:
+    """Gone, or a zombie waiting for init to reap it."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except FileNotFoundError:
+        return True
+    return stat[stat.rindex(")") + 2] == "Z"
+
+
+def test_result_comes_back():
+    assert run_with_deadline(double, 21, timeout=10, label="test") == 42
+
+
+def test_error_of_the_child_is_raised_again():
+    with pytest.raises(Unsolvable, match="no plan reaches the goal"):
+        run_with_deadline(raise_unsolvable, timeout=10, label="test")
+
+
+@pytest.mark.parametrize(
+    ("fn", "message"),
+    [
+        (exit_hard, "exit code 3"),
+        (divide_by_zero, "ZeroDivisionError"),
+        (unpicklable, "could not be sent back"),
+    ],
+)
+def test_a_failing_child_is_a_crash(fn, message):
+    with pytest.raises(PlannerCrashed, match=message):
+        run_with_deadline(fn, timeout=10, label="test")
+
+
+def test_hung_child_and_its_grandchildren_are_killed_at_the_deadline(tmp_path):
+    pid_file = tmp_path / "pids"
+    start = time.monotonic()
+    with pytest.raises(PlannerTimeout, match=r"hanger .*1\.5 s"):
+        run_with_deadline(hang, str(pid_file), timeout=1.5, label="hanger")
+    assert time.monotonic() - start < 2.5
+    kept, escaped, workdir = pid_file.read_text().split()
+    deadline = time.monotonic() + 5
+    while not (_dead(int(kept)) and _dead(int(escaped))) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _dead(int(kept)) and _dead(int(escaped))
+    assert not Path(workdir).exists()
+
+
+def test_child_works_in_its_own_directory_which_is_removed(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    workdir = run_with_deadline(litter, timeout=10, label="test")
+    assert Path(workdir) != tmp_path
+    assert not Path(workdir).exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_overhead_is_small():
+    run_with_deadline(double, 1, timeout=10, label="test")
+    start = time.perf_counter()
+    for _ in range(10):
+        run_with_deadline(double, 1, timeout=10, label="test")
+    assert (time.perf_counter() - start) / 10 < 0.1
