@@ -261,6 +261,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan_file", metavar="PLAN.json")
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
     p.set_defaults(run=cmd_validate)
+
+    from llmmap.evaluate.cli import add_commands
+
+    add_commands(sub)
     return parser
 
 

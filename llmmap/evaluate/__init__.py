@@ -1,0 +1,1 @@
+"""Benchmarking the methods as the paper does: the bench, its store, the metrics, the report."""

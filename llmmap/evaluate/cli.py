@@ -1,0 +1,218 @@
+"""`llmmap bench` and `llmmap report`: `add_commands` registers them on the main parser.
+
+`python -m llmmap.evaluate.cli` runs just these two commands, with the main CLI's error
+handling, for use before (or without) the main parser."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from llmmap.errors import InputError, LlmmapError
+
+EXIT_INTERRUPTED = 130
+
+
+def _names(text: str) -> tuple[str, ...]:
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise argparse.ArgumentTypeError("give at least one name, comma-separated")
+    return names
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from llmmap.evaluate.bench import METHODS, Settings, bench, instances
+    from llmmap.evaluate.executors import make_executor
+    from llmmap.evaluate.report import summary_tables
+    from llmmap.evaluate.store import RESULTS, read_records
+    from llmmap.llm.registry import LlmOptions, is_builtin, parse_spec
+    from llmmap.plan.planners import planner_names
+
+    models = tuple(dict.fromkeys(args.llm or ["builtin"]))
+    for spec in models:
+        parse_spec(spec)  # an unknown backend fails now, not once per instance
+    if args.planner not in planner_names():
+        raise InputError(
+            f"unknown planner {args.planner!r}; choose one of: {', '.join(planner_names())}"
+        )
+    if args.max_repairs < 0 or args.threads < 1 or args.llm_timeout <= 0 or args.timeout <= 0:
+        raise InputError("--max-repairs must be >= 0, --threads >= 1, the timeouts > 0")
+    todo = instances(args.methods, models, args.families, args.runs)
+    err = Console(stderr=True)
+    direct = [m for m in args.methods if METHODS[m].direct]
+    if direct and any(map(is_builtin, models)):
+        err.print(
+            f"note: {', '.join(direct)} skipped for --llm builtin: the builtin writer writes "
+            "problems, not plans; name a model with --llm openai:MODEL, local:PATH or replay:FILE"
+        )
+    if not todo:
+        raise InputError("nothing to run: every method given needs a model (--llm)")
+    settings = Settings(
+        planner=args.planner,
+        timeout_s=args.timeout,
+        max_repairs=args.max_repairs,
+        llm_mode=args.llm_mode,
+        constrain=args.llm_constrain,
+    )
+    llm = LlmOptions(
+        base_url=args.base_url,
+        timeout_s=args.llm_timeout,
+        threads=args.threads,
+        constrain=args.llm_constrain,
+    )
+    executor = make_executor(args.executor, args.jobs, args.ray_address)
+    try:
+        run = bench(args.out, todo, settings, llm, executor, args.resume, err)
+    except KeyboardInterrupt:
+        err.print(f"stopped; {args.out} keeps every finished instance: rerun with --resume")
+        raise
+    Console().print(*summary_tables(read_records(args.out)))
+    print(
+        f"{run.ran} instances run, {run.skipped} already in the store; "
+        f"results: {args.out}/{RESULTS}"
+    )
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from llmmap.evaluate.report import write_report
+
+    out = args.output or f"{args.store}/report"
+    written = write_report(args.store, out)
+    for path in (written.markdown, written.html, written.metrics, *written.figures):
+        print(f"wrote {path}")
+    return 0
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Register `bench` and `report` on the main parser's subcommands."""
+    from llmmap.evaluate.bench import METHODS
+    from llmmap.evaluate.executors import EXECUTORS
+    from llmmap.pipeline import DEFAULT_PLANNER
+    from llmmap.plan.planners import DEFAULT_TIMEOUT_S
+    from llmmap.problem.repair import DEFAULT_MAX_REPAIRS
+    from llmmap.tasks.registry import FAMILIES
+
+    p = subparsers.add_parser(
+        "bench",
+        help="plan many seeded tasks with each method and model; record every verdict",
+        description="Plan seeds 0..N-1 of each family with each method and model, execute "
+        "every plan against the true scene and goal, and append one record per instance to "
+        "DIR/results.jsonl.",
+    )
+    p.add_argument(
+        "--families",
+        type=_names,
+        default=tuple(FAMILIES),
+        metavar="F,...",
+        help=f"task families (default: all, {','.join(FAMILIES)})",
+    )
+    p.add_argument(
+        "--runs",
+        type=int,
+        default=100,
+        metavar="N",
+        help="seeds 0..N-1 (default 100, as in the paper)",
+    )
+    p.add_argument(
+        "--methods",
+        type=_names,
+        default=tuple(METHODS),
+        metavar="M,...",
+        help=f"of {','.join(METHODS)} (default: all)",
+    )
+    p.add_argument(
+        "--llm",
+        action="append",
+        metavar="SPEC",
+        help="a model, repeatable: builtin (default) | openai:MODEL | local:PATH | replay:FILE",
+    )
+    p.add_argument(
+        "--planner",
+        default=DEFAULT_PLANNER,
+        metavar="NAME",
+        help="LLM+MAP's planner, e.g. fmap for the paper's (default %(default)s); LLM+P "
+        "always plans sequentially",
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="SECONDS",
+        help="planner deadline per instance (default %(default)s)",
+    )
+    p.add_argument(
+        "-j",
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="instances at once: worker processes, or tasks in flight on Ray (default 1)",
+    )
+    p.add_argument("--executor", choices=EXECUTORS, default="local", help="default local")
+    p.add_argument(
+        "--ray-address", metavar="ADDR", help="Ray cluster (default: $RAY_ADDRESS, else local)"
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="the result store")
+    p.add_argument("--resume", action="store_true", help="skip the instances DIR already holds")
+    g = p.add_argument_group("problem writing by an LLM")
+    g.add_argument("--base-url", metavar="URL", help="OpenAI-compatible server")
+    g.add_argument(
+        "--llm-timeout",
+        type=float,
+        default=300.0,
+        metavar="SECONDS",
+        help="abandon a request after this long (default %(default)s)",
+    )
+    g.add_argument(
+        "--max-repairs",
+        type=int,
+        default=DEFAULT_MAX_REPAIRS,
+        metavar="N",
+        help="send errors back to the model at most N times (default %(default)s)",
+    )
+    g.add_argument(
+        "--llm-mode",
+        choices=("problem", "goal"),
+        default="problem",
+        help="the model writes the whole problem (as in the paper) or only the goal",
+    )
+    g.add_argument(
+        "--llm-constrain",
+        choices=("auto", "none", "grammar", "json"),
+        default="auto",
+        help="constrain the answer with a grammar or JSON schema (default auto)",
+    )
+    g.add_argument("--threads", type=int, default=1, help="threads for a local model")
+    p.set_defaults(run=cmd_bench)
+
+    p = subparsers.add_parser(
+        "report",
+        help="tables and figures of a bench store: Markdown and a self-contained HTML page",
+    )
+    p.add_argument("store", metavar="DIR", help="a bench's --out directory")
+    p.add_argument(
+        "-o", "--output", metavar="REPORT", help="folder for the report (default: DIR/report)"
+    )
+    p.set_defaults(run=cmd_report)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="llmmap")
+    add_commands(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except LlmmapError as e:
+        print(f"llmmap: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("llmmap: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
