@@ -1,0 +1,248 @@
+"""Planner benchmark: every planner on the same paper instances in one run, so ratios are fair.
+
+    python benchmarks/planners.py                       # all planners, 4 families x seeds 0-19
+    python benchmarks/planners.py --planners optimal,seq-deorder --seeds 5 --scaling 6,8,10
+
+For each family and seed the problem is the one the built-in writer produces; every planner
+gets it with the same deadline, and every plan is executed against the true task. Prints
+Markdown tables and writes every measurement as JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from pydantic import BaseModel
+
+from llmmap.domain import bimanual_domain
+from llmmap.errors import LlmmapError
+from llmmap.execute.ground_truth import validate
+from llmmap.pipeline import problem_name
+from llmmap.plan.planners import get_planner
+from llmmap.problem.writer import get_writer
+from llmmap.tasks.model import Task
+from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.stackblock import stackblock_task
+
+PAPER_FAMILIES = tuple(FAMILIES)
+
+
+class Measurement(BaseModel):
+    family: str
+    seed: int
+    planner: str
+    ok: bool
+    error: str | None = None
+    planner_s: float | None = None
+    wall_s: float
+    makespan: int | None = None
+    actions: int | None = None
+    optimal: bool = False
+    lower_bound: int | None = None
+
+
+def measure(task: Task, planner: str, timeout: float) -> Measurement:
+    domain = bimanual_domain()
+    problem = get_writer("builtin").write(task.scene, task.instruction, problem_name(task))
+    start = time.perf_counter()
+    base = {"family": task.family, "seed": task.seed, "planner": planner}
+    try:
+        plan = get_planner(planner).solve(domain, problem, timeout)
+    except LlmmapError as e:
+        return Measurement(
+            **base, ok=False, error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - start
+        )
+    wall = time.perf_counter() - start
+    report = validate(task, plan)
+    return Measurement(
+        **base,
+        ok=report.success,
+        error=None if report.success else str(report.failure),
+        planner_s=plan.stats.planner_s,
+        wall_s=wall,
+        makespan=plan.makespan,
+        actions=len(plan.actions),
+        optimal=plan.stats.makespan_optimal,
+        lower_bound=plan.stats.makespan_lower_bound,
+    )
+
+
+def quantile(values: list[float], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
+
+
+def summary_table(rows: list[Measurement], families: list[str], planners: list[str]) -> str:
+    lines = [
+        "| family | planner | solved | planner s median | p90 | makespan mean | actions mean "
+        "| proven optimal |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for family in families:
+        for planner in planners:
+            cell = [r for r in rows if r.family == family and r.planner == planner]
+            ok = [r for r in cell if r.ok]
+            if not cell:
+                continue
+            times = [r.planner_s for r in ok if r.planner_s is not None]
+            med = f"{statistics.median(times):.3f}" if times else "–"
+            p90 = f"{quantile(times, 0.9):.3f}" if times else "–"
+            span = f"{statistics.mean(r.makespan for r in ok):.2f}" if ok else "–"
+            acts = f"{statistics.mean(r.actions for r in ok):.1f}" if ok else "–"
+            opt = sum(r.optimal for r in ok)
+            lines.append(
+                f"| {family} | {planner} | {len(ok)}/{len(cell)} | {med} | {p90} | "
+                f"{span} | {acts} | {opt}/{len(cell)} |"
+            )
+    return "\n".join(lines)
+
+
+def comparison_table(rows: list[Measurement], families: list[str], others: list[str]) -> str:
+    """Per family: optimal against each other planner on the instances both solved."""
+    lines = [
+        "| family | against | both solved | time ratio (median of per-instance) "
+        "| optimal makespan longer | shorter | PSRR % vs it |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    by_key = {(r.family, r.seed, r.planner): r for r in rows}
+    for family in families:
+        for other in others:
+            pairs = [
+                (by_key[(family, r.seed, "optimal")], r)
+                for r in rows
+                if r.family == family
+                and r.planner == other
+                and r.ok
+                and by_key.get((family, r.seed, "optimal"))
+                and by_key[(family, r.seed, "optimal")].ok
+            ]
+            if not pairs:
+                continue
+            ratios = [o.planner_s / m.planner_s for m, o in pairs if m.planner_s and o.planner_s]
+            longer = sum(m.makespan > o.makespan for m, o in pairs)
+            shorter = sum(m.makespan < o.makespan for m, o in pairs)
+            psrr = statistics.mean((o.makespan - m.makespan) / o.makespan * 100 for m, o in pairs)
+            ratio = f"{statistics.median(ratios):.1f}x" if ratios else "–"
+            lines.append(
+                f"| {family} | {other} | {len(pairs)} | {ratio} | {longer} | {shorter} "
+                f"| {psrr:.1f} |"
+            )
+    return "\n".join(lines)
+
+
+def cli_process_times(families: list[str], seeds: int) -> list[float]:
+    """Wall time of whole `llmmap plan` processes, Python start-up included."""
+    times = []
+    for family in families:
+        for seed in range(seeds):
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "llmmap.cli", "plan", "--task", family, "--seed", str(seed)],
+                capture_output=True,
+                check=False,
+                timeout=300,
+            )
+            times.append(time.perf_counter() - start)
+    return times
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--planners", default="optimal,sequential,seq-deorder,seq-deorder-bfws,fmap"
+    )
+    parser.add_argument("--families", default=",".join(PAPER_FAMILIES))
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--timeout", type=float, default=60.0)
+    parser.add_argument(
+        "--scaling",
+        default="6,8,10",
+        help="StackBlock sizes in 2 piles for the scaling table ('' for none)",
+    )
+    parser.add_argument("--scaling-planners", default="optimal,seq-deorder")
+    parser.add_argument(
+        "--process-seeds",
+        type=int,
+        default=5,
+        help="seeds per family for the whole-process timing (0 to skip)",
+    )
+    parser.add_argument("--out", default="bench-planners.json")
+    args = parser.parse_args()
+    planners = args.planners.split(",")
+    families = args.families.split(",")
+    rows: list[Measurement] = []
+    for family in families:
+        for seed in range(args.seeds):
+            task = generate(family, seed)
+            for planner in planners:
+                rows.append(measure(task, planner, args.timeout))
+                r = rows[-1]
+                print(
+                    f"{family} {seed} {planner}: ok={r.ok} makespan={r.makespan} "
+                    f"planner_s={r.planner_s}",
+                    file=sys.stderr,
+                    flush=True,
+                )
+    scaling: list[Measurement] = []
+    for n in filter(None, args.scaling.split(",")):
+        for seed in range(args.seeds if args.seeds < 5 else 5):
+            task = stackblock_task(seed, int(n))
+            for planner in args.scaling_planners.split(","):
+                scaling.append(measure(task, planner, args.timeout))
+                print(
+                    f"scaling {n} {seed} {planner}: ok={scaling[-1].ok} "
+                    f"planner_s={scaling[-1].planner_s}",
+                    file=sys.stderr,
+                    flush=True,
+                )
+    process = cli_process_times(families, args.process_seeds) if args.process_seeds else []
+
+    machine = f"{platform.machine()}, {platform.python_version()}, {_cores()} cores"
+    print(
+        f"## Planners on the paper's instances (seeds 0–{args.seeds - 1}, {machine}, "
+        f"timeout {args.timeout:g} s)\n"
+    )
+    print(summary_table(rows, families, planners))
+    others = [p for p in planners if p != "optimal"]
+    if "optimal" in planners and others:
+        print("\n## The optimal planner against the others\n")
+        print(comparison_table(rows, families, others))
+    if scaling:
+        sizes = sorted({r.family for r in scaling}, key=lambda f: int(f.split("-")[1]))
+        print("\n## Scaling: StackBlock in 2 piles\n")
+        print(summary_table(scaling, sizes, args.scaling_planners.split(",")))
+    if process:
+        print(
+            f"\nWhole `llmmap plan` process (default planner, {len(process)} runs): median "
+            f"{statistics.median(process):.2f} s, p90 {quantile(process, 0.9):.2f} s"
+        )
+    Path(args.out).write_text(
+        json.dumps(
+            {
+                "machine": machine,
+                "rows": [r.model_dump() for r in rows],
+                "scaling": [r.model_dump() for r in scaling],
+                "process_s": process,
+            },
+            indent=1,
+        )
+    )
+    print(f"\nwrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def _cores() -> int:
+    import os
+
+    return os.cpu_count() or 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
