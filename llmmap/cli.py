@@ -58,27 +58,14 @@ def cmd_generate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _llm_options(args: argparse.Namespace):
-    from llmmap.llm.registry import LlmOptions
-
-    if args.max_repairs < 0 or args.threads < 1 or args.llm_timeout <= 0:
-        raise InputError("--max-repairs must be >= 0, --threads >= 1, --llm-timeout > 0")
-    return LlmOptions(
-        base_url=args.base_url,
-        timeout_s=args.llm_timeout,
-        threads=args.threads,
-        constrain=args.llm_constrain,
-        record=args.llm_record,
-    )
-
-
 def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.formats import write_json_model
+    from llmmap.llm.arguments import model_options
     from llmmap.pipeline import plan_task, plan_task_directly
     from llmmap.problem.llm_writer import WriterMode
 
     task = _load_task(args)
-    options = _llm_options(args)
+    options = model_options(args, record=args.llm_record)
     if args.direct:
         if args.llm == "builtin":
             raise InputError(
@@ -151,45 +138,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("problem writing by an LLM")
-    g.add_argument(
-        "--llm",
-        default="builtin",
-        metavar="SPEC",
-        help="builtin (default, offline) | openai:MODEL | local:PATH.gguf | replay:FILE",
-    )
-    g.add_argument(
-        "--base-url",
-        metavar="URL",
-        help="OpenAI-compatible server (default: $LLMMAP_BASE_URL, else OpenAI)",
-    )
-    g.add_argument(
-        "--llm-timeout",
-        type=float,
-        default=300.0,
-        metavar="SECONDS",
-        help="abandon a request after this long (default %(default)s)",
-    )
-    g.add_argument(
-        "--max-repairs",
-        type=int,
-        default=3,
-        metavar="N",
-        help="send errors back to the model at most N times (default %(default)s)",
-    )
-    g.add_argument(
-        "--llm-mode",
-        choices=("problem", "goal"),
-        default="problem",
-        help="the model writes the whole problem (as in the paper) or only the goal",
-    )
-    g.add_argument(
-        "--llm-constrain",
-        choices=("auto", "none", "grammar", "json"),
-        default="auto",
-        help="constrain the answer with a grammar or JSON schema (default auto)",
-    )
-    g.add_argument("--threads", type=int, default=1, help="threads for a local model (default 1)")
+    from llmmap.llm.arguments import SPEC_HELP, add_model_arguments
+
+    g = add_model_arguments(p)
+    g.add_argument("--llm", default="builtin", metavar="SPEC", help=SPEC_HELP)
     g.add_argument("--llm-record", metavar="FILE", help="record every call as JSON Lines")
     g.add_argument(
         "--direct",

@@ -28,7 +28,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from llmmap.evaluate.executors import make_executor
     from llmmap.evaluate.report import summary_tables
     from llmmap.evaluate.store import RESULTS, read_records
-    from llmmap.llm.registry import LlmOptions, is_builtin, parse_spec
+    from llmmap.llm.arguments import model_options
+    from llmmap.llm.registry import is_builtin, parse_spec
     from llmmap.plan.planners import planner_names
 
     models = tuple(dict.fromkeys(args.llm or ["builtin"]))
@@ -38,8 +39,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise InputError(
             f"unknown planner {args.planner!r}; choose one of: {', '.join(planner_names())}"
         )
-    if args.max_repairs < 0 or args.threads < 1 or args.llm_timeout <= 0 or args.timeout <= 0:
-        raise InputError("--max-repairs must be >= 0, --threads >= 1, the timeouts > 0")
+    if args.timeout <= 0:
+        raise InputError("--timeout must be > 0")
+    llm = model_options(args)
     todo = instances(args.methods, models, args.families, args.runs)
     err = Console(stderr=True)
     direct = [m for m in args.methods if METHODS[m].direct]
@@ -55,12 +57,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
         timeout_s=args.timeout,
         max_repairs=args.max_repairs,
         llm_mode=args.llm_mode,
-        constrain=args.llm_constrain,
-    )
-    llm = LlmOptions(
-        base_url=args.base_url,
-        timeout_s=args.llm_timeout,
-        threads=args.threads,
         constrain=args.llm_constrain,
     )
     executor = make_executor(args.executor, args.jobs, args.ray_address)
@@ -93,7 +89,6 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     from llmmap.evaluate.executors import EXECUTORS
     from llmmap.pipeline import DEFAULT_PLANNER
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S
-    from llmmap.problem.repair import DEFAULT_MAX_REPAIRS
     from llmmap.tasks.registry import FAMILIES
 
     p = subparsers.add_parser(
@@ -158,35 +153,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="the result store")
     p.add_argument("--resume", action="store_true", help="skip the instances DIR already holds")
-    g = p.add_argument_group("problem writing by an LLM")
-    g.add_argument("--base-url", metavar="URL", help="OpenAI-compatible server")
-    g.add_argument(
-        "--llm-timeout",
-        type=float,
-        default=300.0,
-        metavar="SECONDS",
-        help="abandon a request after this long (default %(default)s)",
-    )
-    g.add_argument(
-        "--max-repairs",
-        type=int,
-        default=DEFAULT_MAX_REPAIRS,
-        metavar="N",
-        help="send errors back to the model at most N times (default %(default)s)",
-    )
-    g.add_argument(
-        "--llm-mode",
-        choices=("problem", "goal"),
-        default="problem",
-        help="the model writes the whole problem (as in the paper) or only the goal",
-    )
-    g.add_argument(
-        "--llm-constrain",
-        choices=("auto", "none", "grammar", "json"),
-        default="auto",
-        help="constrain the answer with a grammar or JSON schema (default auto)",
-    )
-    g.add_argument("--threads", type=int, default=1, help="threads for a local model")
+    from llmmap.llm.arguments import add_model_arguments
+
+    add_model_arguments(p)
     p.set_defaults(run=cmd_bench)
 
     p = subparsers.add_parser(

@@ -1,0 +1,94 @@
+"""The command line as a user meets it: outputs, exit codes, one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from llmmap.cli import main
+
+from .conftest import FIXTURES
+
+
+def run_cli(*args) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "llmmap.cli", *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_tasks_lists_the_four_families(capsys):
+    assert main(["tasks", "--json"]) == 0
+    assert set(json.loads(capsys.readouterr().out)) == {
+        "servewater",
+        "servefruit",
+        "stackblock-4",
+        "stackblock-5",
+    }
+
+
+def test_generate_is_deterministic_per_seed(tmp_path):
+    paths = [tmp_path / f"{n}.json" for n in ("a", "b", "c")]
+    for path, seed in zip(paths, (7, 7, 8), strict=True):
+        assert (
+            main(["generate", "--task", "stackblock-5", "--seed", str(seed), "-o", str(path)]) == 0
+        )
+    assert paths[0].read_text() == paths[1].read_text() != paths[2].read_text()
+
+
+def test_plan_writes_json_and_pddl_that_validate(tmp_path):
+    task, plan, pddl = tmp_path / "task.json", tmp_path / "plan.json", tmp_path / "pddl"
+    assert main(["generate", "--task", "servewater", "--seed", "3", "-o", str(task)]) == 0
+    assert (
+        main(["plan", "--task-file", str(task), "--json", str(plan), "--pddl-dir", str(pddl)]) == 0
+    )
+    data = json.loads(plan.read_text())
+    assert data["format"] == "llmmap.plan/1" and data["makespan"] == len(data["steps"])
+    assert "(define (domain bimanual)" in (pddl / "domain.pddl").read_text()
+    assert "(:goal" in (pddl / "problem.pddl").read_text()
+    assert main(["validate", str(task), str(plan)]) == 0
+
+
+def test_validate_rejects_a_broken_plan_naming_the_step(tmp_path, capsys):
+    task, plan = tmp_path / "task.json", tmp_path / "plan.json"
+    main(["generate", "--task", "stackblock-4", "--seed", "1", "-o", str(task)])
+    main(["plan", "--task-file", str(task), "--json", str(plan)])
+    data = json.loads(plan.read_text())
+    del data["steps"][0]
+    data["order"] = []
+    plan.write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["validate", str(task), str(plan)]) == 1
+    assert "invalid: step 1" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["plan", "--task-file", "no/such/task.json"], "task file not found: no/such/task.json"),
+        (["plan", "--task", "stackblock-9"], "unknown"),
+        (["generate", "--task", "juggling"], "juggling"),
+        (
+            ["validate", "MALFORMED", str(FIXTURES / "handover_two_blocks.plan.json")],
+            "not valid JSON",
+        ),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(tmp_path, args, message):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "llmmap.task/1", ')
+    args = [str(bad) if a == "MALFORMED" else a for a in args]
+    result = run_cli(*args)
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+
+
+def test_a_task_whose_goal_names_an_unknown_object_is_bad_input(tmp_path):
+    task = tmp_path / "task.json"
+    main(["generate", "--task", "servewater", "--seed", "0", "-o", str(task)])
+    data = json.loads(task.read_text())
+    data["goal_pddl"] = "(and (has_water green_cup))"
+    task.write_text(json.dumps(data))
+    result = run_cli("validate", str(task), str(FIXTURES / "handover_two_blocks.plan.json"))
+    assert result.returncode == 2 and "unknown object 'green_cup'" in result.stderr
