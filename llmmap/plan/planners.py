@@ -40,3 +40,12 @@ def get_planner(name: str) -> Planner:
     module, attribute = _PLANNERS[name].split(":")
     factory: Callable[[], Planner] = getattr(import_module(module), attribute)
     return factory()
+
+
+
+# The default first: the CLI lists the planners in this order.
+register("optimal", "llmmap.plan.optimal:OptimalPlanner")
+register("sequential", "llmmap.plan.optimal:SequentialPlanner")
+register("seq-deorder", "llmmap.plan.seq_deorder:SeqDeorderPlanner")
+register("seq-deorder-bfws", "llmmap.plan.seq_deorder:BfwsDeorderPlanner")
+register("fmap", "llmmap.plan.fmap:FmapPlanner")

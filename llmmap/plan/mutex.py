@@ -1,0 +1,103 @@
+"""Pairs of facts that never hold together: h^2 reachability (Haslum and Geffner, 2000).
+
+A pair of facts is reached when one action adds both, or adds one while the other can hold
+alongside its whole precondition and is not deleted.  Pairs never reached are mutex in every
+reachable state, so also in every state a ∀-step parallel plan passes through: its steps
+serialise in any order.  Fact sets are bitmasks, which keeps the fixpoint fast in Python.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+
+from llmmap.pddl.grounding import GroundTask
+from llmmap.pddl.model import Atom
+
+
+@dataclass(frozen=True)
+class PairReach:
+    """Which facts and pairs of facts h^2 reaches: `partners[i]` has bit j when facts i and j
+    may hold together (bit i itself when fact i is reached)."""
+
+    facts: tuple[Atom, ...]
+    index: dict[Atom, int]
+    partners: tuple[int, ...]
+
+    def reached(self, fact: Atom) -> bool:
+        i = self.index.get(fact)
+        return i is not None and bool(self.partners[i] >> i & 1)
+
+    def consistent(self, atoms: Iterable[Atom]) -> bool:
+        """Return whether every fact and every pair of the atoms is reached."""
+        ids = [self.index.get(a) for a in atoms]
+        if any(i is None for i in ids):
+            return False
+        mask = _mask(i for i in ids if i is not None)
+        return all(self.partners[i] & mask == mask for i in ids if i is not None)
+
+    def mask(self, atoms: Iterable[Atom]) -> int:
+        return _mask(self.index[a] for a in atoms)
+
+    def alongside(self, atoms: Iterable[Atom]) -> int:
+        """Return the mask of facts that may hold together with all the atoms."""
+        out = -1
+        for a in atoms:
+            out &= self.partners[self.index[a]]
+        return out
+
+    def mutex_pairs(self, among: Iterable[Atom]) -> Iterator[tuple[Atom, Atom]]:
+        """Yield each unreached pair of reached facts among the given ones, once."""
+        ids = sorted(self.index[a] for a in among if self.reached(a))
+        mask = _mask(ids)
+        for i in ids:
+            apart = mask & ~self.partners[i] & ((1 << i) - 1)
+            while apart:
+                low = apart & -apart
+                yield self.facts[i], self.facts[low.bit_length() - 1]
+                apart ^= low
+
+
+def _mask(ids: Iterable[int]) -> int:
+    out = 0
+    for i in ids:
+        out |= 1 << i
+    return out
+
+
+def pair_reach(task: GroundTask) -> PairReach:
+    """Run h^2 from the initial state to its fixpoint."""
+    facts = tuple(sorted(task.facts))
+    index = {f: i for i, f in enumerate(facts)}
+    ops = [
+        (_mask(index[f] for f in a.pre), [index[f] for f in a.pre], [index[f] for f in a.add],
+         _mask(index[f] for f in a.add), _mask(index[f] for f in a.delete))
+        for a in task.actions
+    ]
+    init = _mask(index[f] for f in task.init)
+    partners = [init if init >> i & 1 else 0 for i in range(len(facts))]
+    reached = init
+    changed = True
+    while changed:
+        changed = False
+        for pre_mask, pre, add, add_mask, del_mask in ops:
+            if reached & pre_mask != pre_mask:
+                continue
+            alongside = reached
+            for r in pre:
+                alongside &= partners[r]
+            if alongside & pre_mask != pre_mask:
+                continue
+            together = (alongside & ~del_mask) | add_mask
+            for p in add:
+                new = together & ~partners[p]
+                if not new:
+                    continue
+                changed = True
+                partners[p] |= new
+                reached |= 1 << p
+                while new:
+                    low = new & -new
+                    partners[low.bit_length() - 1] |= 1 << p
+                    new ^= low
+    return PairReach(facts, index, tuple(partners))

@@ -1,0 +1,361 @@
+"""Makespan-optimal planning: a step encoding solved by clingo, one more step per horizon.
+
+The grounded task is pruned with fact groups (llmmap.plan.invariants) and h^2 mutexes
+(llmmap.plan.mutex) and becomes facts for `steps.lp`.  The horizon starts at a lower bound (the
+relaxed depth of the goal, or the actions one hand must do: llmmap.plan.landmarks) and grows
+by one step at a time in one multi-shot clingo control, the goal
+switched on only at the horizon asked for, so the first satisfiable horizon is the minimal
+number of parallel steps.  At that horizon a second call minimises the number of actions.
+With one action per step the same search gives the fewest actions (the LLM+P ablation).
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from enum import Enum
+from importlib.resources import files
+from itertools import combinations
+
+import clingo
+
+from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
+from llmmap.pddl.grounding import GroundAction, GroundTask, ground
+from llmmap.pddl.model import Atom, Domain, Problem
+from llmmap.plan.invariants import FactGroup, prune
+from llmmap.plan.landmarks import busiest_hand, fewest_actions, landmarks
+from llmmap.plan.model import ParallelPlan, PlanStats
+from llmmap.plan.mutex import PairReach, pair_reach
+from llmmap.plan.partial_order import plan_from_steps
+from llmmap.plan.relaxed import relaxed_layers
+
+Steps = list[list[GroundAction]]
+
+# A horizon gets this share of the time limit before a longer horizon is tried for any plan.
+PROBE_SHARE = 0.1
+PROBE_MIN_S = 0.25
+# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S.
+FEWEST_SHARE = 0.5
+FEWEST_MIN_S = 0.5
+
+
+class Outcome(Enum):
+    SAT = "sat"
+    UNSAT = "unsat"
+    UNKNOWN = "unknown"
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """The task ready to encode: pruned actions, invariants, bounds on the horizon."""
+
+    task: GroundTask
+    groups: tuple[FactGroup, ...]
+    reach: PairReach
+    mutexes: tuple[tuple[Atom, Atom], ...]
+    lower_bound: int  # on the makespan
+    fewest_actions: int  # a lower bound on the actions, so on the steps of a sequential plan
+    cap: int
+    cap_proven: bool  # whether no plan can be longer than the cap (a count of states)
+
+
+def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) -> Prepared:
+    """Ground, prune with invariants and mutexes, and bound the horizon; raise Unsolvable when
+    that proves no plan exists."""
+    task, groups = prune(domain, ground(domain, problem))
+    reach = pair_reach(task)
+    if not reach.consistent(task.goal):
+        unmet = sorted(g for g in task.goal if not reach.reached(g))
+        if unmet:
+            raise Unsolvable("the goal is unreachable: " + " ".join(map(str, unmet)))
+        raise Unsolvable("the goal asks for facts that never hold together: "
+                         + " ".join(f"{p} and {q}" for p, q in reach.mutex_pairs(task.goal)))
+    # An action that changes nothing never helps; one whose precondition is mutex never fires.
+    kept = tuple(a for a in task.actions
+                 if (a.delete or not a.add <= a.pre) and reach.consistent(a.pre))
+    task = GroundTask(kept, task.init, task.goal, task.hands)
+    fluents = _fluents(task)
+    # h^2 finds every pair of a fact group in the tasks seen; the union makes sure of it.
+    pairs = set(reach.mutex_pairs(fluents))
+    for g in groups:
+        pairs |= set(combinations(sorted(g.facts & fluents, reverse=True), 2))
+    mutexes = tuple(sorted(pairs))
+    depth = relaxed_layers(task.actions, task.init).depth(task.goal)
+    assert depth is not None, "h^2 reaches the goal, so the delete relaxation does"
+    found = landmarks(task, reach)
+    bound = max(depth, busiest_hand(task, found))
+    actions = max(bound, fewest_actions(found))
+    states = _state_bound(task, groups)
+    cap = max_horizon if max_horizon is not None else max(actions, len(fluents))
+    proven = states - 1 <= cap
+    return Prepared(task, groups, reach, mutexes, bound, actions,
+                    max(actions, states - 1) if proven else cap, proven)
+
+
+def _fluents(task: GroundTask) -> set[Atom]:
+    return {f for a in task.actions for f in (*a.add, *a.delete)}
+
+
+def _state_bound(task: GroundTask, groups: Sequence[FactGroup]) -> int:
+    """Return an upper bound on the reachable states: a shortest plan never repeats a state."""
+    left = _fluents(task)
+    bound = 1
+    for g in sorted(groups, key=lambda g: -len(g.facts)):
+        mine = g.facts & left
+        if mine:
+            bound *= len(mine) + (0 if g.exactly_one and mine == g.facts else 1)
+            left -= mine
+    return bound * 2 ** len(left)
+
+
+def _clashes(task: GroundTask, reach: PairReach) -> Iterator[tuple[Atom, list[int], list[int]]]:
+    """Yield (fact, deleters, users) such that no deleter may share a step with a user.
+
+    Deleters come grouped by the hands they occupy; users are the actions of other hands that
+    need or add the fact and may fire alongside one of the deleters.  Actions that share a hand
+    never meet, and neither do actions whose preconditions are mutex, so every other pair of
+    the executor's interference rule is excluded anyway.  An action without a hand counts as a
+    hand of its own."""
+    hands = [a.hands or (f"#{i}",) for i, a in enumerate(task.actions)]
+    pre = [reach.mask(a.pre) for a in task.actions]
+    beside = [reach.alongside(a.pre) for a in task.actions]
+    deleters: dict[Atom, dict[tuple[str, ...], list[int]]] = defaultdict(lambda: defaultdict(list))
+    for i, a in enumerate(task.actions):
+        for f in a.delete:
+            deleters[f][hands[i]].append(i)
+    users: dict[Atom, list[int]] = defaultdict(list)
+    for i, a in enumerate(task.actions):
+        for f in a.pre | a.add:
+            if f in deleters:
+                users[f].append(i)
+    for f, by_hands in deleters.items():
+        for occupied, ds in by_hands.items():
+            # One mask for the whole class: it may let through a user no deleter meets, which
+            # only adds a redundant rule.
+            alongside = 0
+            for i in ds:
+                alongside |= beside[i]
+            meet = [u for u in users[f]
+                    if not set(hands[u]) & set(occupied) and pre[u] & alongside == pre[u]]
+            if meet:
+                yield f, ds, meet
+
+
+def encode(prepared: Prepared, sequential: bool = False) -> str:
+    """Return the task as facts for `steps.lp`, with facts and actions numbered; one action per
+    step needs no interference facts."""
+    task = prepared.task
+    fluents = sorted(_fluents(task))
+    num = {f: i for i, f in enumerate(fluents)}
+    hands = {h: i for i, h in enumerate(task.hands)}
+    out: list[str] = []
+    for i, a in enumerate(task.actions):
+        out.append(f"action({i}).")
+        out += [f"uses({i},{hands[h]})." for h in a.hands]
+        out += [f"pre({i},{num[f]})." for f in a.pre if f in num]
+        out += [f"add({i},{num[f]})." for f in a.add]
+        out += [f"del({i},{num[f]})." for f in a.delete]
+    clashes = () if sequential else _clashes(task, prepared.reach)
+    for c, (_, ds, us) in enumerate(clashes):
+        out += [f"xdel({i},{c})." for i in ds]
+        out += [f"xuse({i},{c})." for i in us]
+    out += [f"init({num[f]})." for f in task.init if f in num]
+    out += [f"goal({num[f]})." for f in task.goal if f in num]
+    out += [f"mutex({num[p]},{num[q]})." for p, q in prepared.mutexes]
+    for g, group in enumerate(prepared.groups):
+        if group.exactly_one:
+            out.append(f"eo({g}).")
+            out += [f"member({g},{num[f]})." for f in group.facts if f in num]
+    return "\n".join(out)
+
+
+class StepSolver:
+    """One multi-shot clingo control over a task, grounded one step further when asked."""
+
+    def __init__(self, prepared: Prepared, sequential: bool, options: Sequence[str]) -> None:
+        self.actions = prepared.task.actions
+        self.sequential = sequential
+        self.ctl = clingo.Control([*options, "--warn=none"])
+        self.ctl.add("base", [], encode(prepared, sequential))
+        self.ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
+        self.ctl.ground([("base", []), ("check", [clingo.Number(0)])])
+        self.ctl.assign_external(_external("query", 0), None)
+        self.grounded = 0
+        self.minimising = False
+
+    def grow(self, horizon: int) -> None:
+        parts = []
+        for t in range(self.grounded + 1, horizon + 1):
+            n = [clingo.Number(t)]
+            parts += [("step", n), ("check", n)] + ([("sequential", n)] if self.sequential else [])
+        if parts:
+            self.ctl.ground(parts)
+            # Externals start fixed to false; freed, each solve call sets them by assumption.
+            for t in range(self.grounded + 1, horizon + 1):
+                self.ctl.assign_external(_external("query", t), None)
+                self.ctl.assign_external(_external("idle", t), None)
+            self.grounded = horizon
+
+    def solve(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
+        """Look for a plan of at most `horizon` steps before the deadline; under a minimise
+        statement, keep the best plan found."""
+        self.grow(horizon)
+        assumptions = [(_external("query", t), t == horizon) for t in range(self.grounded + 1)]
+        assumptions += [(_external("idle", t), t > horizon) for t in range(1, self.grounded + 1)]
+        found: list[Steps] = []
+
+        def on_model(model: clingo.Model) -> None:
+            found.append(self._steps(model.symbols(shown=True), horizon))
+
+        with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
+            if not handle.wait(max(0.0, deadline - time.monotonic())):
+                handle.cancel()
+            result = handle.get()
+        best = found[-1] if found else None
+        if result.unsatisfiable:
+            return Outcome.UNSAT, None
+        if best is not None and not result.interrupted:
+            return Outcome.SAT, best
+        return Outcome.UNKNOWN, best
+
+    def fewest_actions(self, horizon: int, deadline: float) -> Steps | None:
+        """Return the plan of `horizon` steps with the fewest actions found before the deadline."""
+        if not self.minimising:
+            self.ctl.ground([("fewest", [clingo.Number(horizon)])])
+            self.minimising = True
+        _, best = self.solve(horizon, deadline)
+        return best
+
+    def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
+        steps: Steps = [[] for _ in range(horizon)]
+        for s in symbols:
+            a, t = (x.number for x in s.arguments)
+            if t <= horizon:
+                steps[t - 1].append(self.actions[a])
+        return [sorted(s, key=lambda a: (a.hands, a.name, a.args)) for s in steps if s]
+
+
+def _external(name: str, t: int) -> clingo.Symbol:
+    return clingo.Function(name, [clingo.Number(t)])
+
+
+@dataclass
+class _Search:
+    """What the search over horizons has proven, and the best plan it found."""
+
+    lower_bound: int
+    best: Steps | None = None
+
+    @property
+    def optimal(self) -> bool:
+        return self.best is not None and len(self.best) <= self.lower_bound
+
+
+class StepPlanner:
+    """Raise the horizon from the lower bound until a plan exists.
+
+    Past the horizon cap (by default one step per fluent fact, or the number of states when
+    that is smaller and so proves it) the problem counts as unsolvable.  A horizon that takes
+    long while no plan is known yet gets interrupted and a longer one is tried for any plan,
+    so a tight time limit may still give a plan (not proven optimal).  Minimising actions at
+    the optimal makespan gets half the time spent so far (at least FEWEST_MIN_S) within the
+    time limit: its proof can take far longer than the makespan's, and the best plan found by
+    then is kept."""
+
+    name = "optimal"
+    sequential = False
+
+    def __init__(self, configuration: str = "jumpy", max_horizon: int | None = None) -> None:
+        self.options = [f"--configuration={configuration}", "--opt-strategy=bb,hier"]
+        self.max_horizon = max_horizon
+
+    def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
+        start = time.monotonic()
+        deadline = start + timeout
+        prepared = prepare(domain, problem, self.max_horizon)
+        if prepared.task.goal <= prepared.task.init:
+            return plan_from_steps([], self._stats(start, True, 0))
+        try:
+            solver = StepSolver(prepared, self.sequential, self.options)
+            search = self._search(solver, prepared, deadline, timeout)
+            steps = search.best
+            if steps is not None and search.optimal and not self.sequential:
+                budget = max(FEWEST_MIN_S, FEWEST_SHARE * (time.monotonic() - start))
+                fewer = solver.fewest_actions(len(steps), min(deadline, time.monotonic() + budget))
+                if fewer is not None and sum(map(len, fewer)) < sum(map(len, steps)):
+                    steps = fewer
+        except RuntimeError as e:  # clingo reports its own failures as RuntimeError
+            raise PlannerCrashed(f"clingo failed: {e}") from e
+        if steps is None:
+            if search.lower_bound > prepared.cap:
+                raise Unsolvable(self._cap_message(prepared))
+            raise PlannerTimeout(
+                f"no plan within {timeout:g} s; none has fewer than {search.lower_bound} steps"
+            )
+        stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)))
+        return plan_from_steps(steps, stats)
+
+    def _search(
+        self, solver: StepSolver, prepared: Prepared, deadline: float, timeout: float
+    ) -> _Search:
+        start = prepared.fewest_actions if self.sequential else prepared.lower_bound
+        search = _Search(start)
+        slice_s = max(PROBE_MIN_S, PROBE_SHARE * timeout)
+        probe = start
+        while not search.optimal and search.lower_bound <= prepared.cap:
+            now = time.monotonic()
+            if now >= deadline:
+                break
+            until = deadline if search.best is not None else min(deadline, now + slice_s)
+            outcome, steps = solver.solve(search.lower_bound, until)
+            if outcome is Outcome.UNSAT:
+                search.lower_bound += 1
+            elif outcome is Outcome.SAT:
+                search.best = steps
+            elif search.best is None:
+                probe = min(prepared.cap, max(probe, search.lower_bound) + max(2, probe // 2))
+                if probe > search.lower_bound:
+                    self._probe(solver, search, probe, min(deadline, time.monotonic() + slice_s))
+                slice_s *= 2
+        return search
+
+    @staticmethod
+    def _probe(solver: StepSolver, search: _Search, horizon: int, until: float) -> None:
+        outcome, steps = solver.solve(horizon, until)
+        if outcome is Outcome.SAT:
+            search.best = steps
+        elif outcome is Outcome.UNSAT:
+            # No plan of `horizon` steps means none shorter either: empty steps pad any plan.
+            search.lower_bound = max(search.lower_bound, horizon + 1)
+
+    def _stats(self, start: float, optimal: bool, lower_bound: int) -> PlanStats:
+        return PlanStats(
+            planner=self.name,
+            planner_s=time.monotonic() - start,
+            makespan_optimal=optimal,
+            makespan_lower_bound=lower_bound,
+        )
+
+    @staticmethod
+    def _cap_message(prepared: Prepared) -> str:
+        if prepared.cap_proven:
+            return (f"no plan exists: none has up to {prepared.cap} steps, and a shortest plan "
+                    "never visits a state twice")
+        return (f"no plan of up to {prepared.cap} steps (the horizon cap); treated as "
+                "unsolvable, not proven")
+
+
+class OptimalPlanner(StepPlanner):
+    """Fewest parallel steps (both hands at once), then fewest actions at that makespan."""
+
+    name = "optimal"
+    sequential = False
+
+
+class SequentialPlanner(StepPlanner):
+    """Fewest actions, one per step: the LLM+P ablation, whose step count is N+P."""
+
+    name = "sequential"
+    sequential = True

@@ -1,0 +1,197 @@
+import dataclasses
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from llmmap.domain import bimanual_domain
+from llmmap.errors import PlannerTimeout, Unsolvable
+from llmmap.execute.executor import execute
+from llmmap.pddl.grounding import instantiate
+from llmmap.pddl.model import Atom, Problem
+from llmmap.pddl.parser import parse_problem
+from llmmap.plan import optimal
+from llmmap.plan.model import ParallelPlan, PlanStats
+from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
+from llmmap.plan.partial_order import plan_from_sequence
+from llmmap.plan.planners import get_planner
+
+FIXTURES = Path(__file__).parent / "fixtures"
+SHARED_FIXTURES = Path(__file__).parents[1] / "fixtures"
+
+
+def _problem(name: str) -> Problem:
+    folder = SHARED_FIXTURES if (SHARED_FIXTURES / name).exists() else FIXTURES
+    return parse_problem((folder / name).read_text())
+
+
+def _check(problem: Problem, plan: ParallelPlan) -> None:
+    domain = bimanual_domain()
+    report = execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan)
+    assert report.success, report.failure
+    assert plan.stats.makespan_lower_bound <= plan.makespan
+
+
+# name, optimal makespan, fewest actions at that makespan; all by hand:
+# - handover_two_blocks: the right hand brings b2 to the overlap (3 steps) while the left puts
+#   b1 on the tray; then the left hand stacks b2 (3 steps).
+# - handover_assignment: see the fixture.
+# - stack4_1pile: the tray is on the left, so the left hand grasps, carries and lets go of every
+#   block (12 actions, one per step); the right hand hands over the two blocks on its side.
+KNOWN = [
+    ("handover_two_blocks.pddl", 6, 9),
+    ("handover_assignment.pddl", 6, 12),
+    ("stack4_1pile.pddl", 12, 18),
+]
+
+
+@pytest.mark.parametrize(("name", "makespan", "actions"), KNOWN)
+def test_optimal_finds_and_proves_the_known_optimum(name, makespan, actions):
+    problem = _problem(name)
+    plan = OptimalPlanner().solve(bimanual_domain(), problem, timeout=60)
+    _check(problem, plan)
+    assert plan.makespan == makespan
+    assert plan.stats.makespan_optimal
+    assert plan.stats.makespan_lower_bound == makespan
+    assert len(plan.actions) == actions
+    assert plan.stats.planner == "optimal" and plan.stats.planner_s > 0
+
+
+@pytest.mark.parametrize(("name", "actions"), [("handover_two_blocks.pddl", 9),
+                                               ("handover_assignment.pddl", 12)])
+def test_sequential_finds_the_fewest_actions_one_per_step(name, actions):
+    problem = _problem(name)
+    plan = SequentialPlanner().solve(bimanual_domain(), problem, timeout=60)
+    _check(problem, plan)
+    assert plan.makespan == actions == len(plan.actions)
+    assert all(len(step) == 1 for step in plan.steps)
+    assert plan.stats.makespan_optimal and plan.stats.planner == "sequential"
+
+
+def test_deordering_a_shortest_sequential_plan_is_worse_than_the_optimum():
+    domain, problem = bimanual_domain(), _problem("handover_assignment.pddl")
+    objects = problem.all_objects(domain)
+    # A shortest plan (12 actions) in which the left hand moves b2: deordering keeps each hand's
+    # chain, so the left hand's nine actions stay in sequence.
+    text = """
+        grasp right b1 b1_spot right_area
+        move_to right b1 b1_spot right_area handover overlap_area
+        release right b1 handover overlap_area
+        grasp left b2 b2_spot overlap_area
+        move_to left b2 b2_spot overlap_area mid overlap_area
+        release left b2 mid overlap_area
+        grasp left b3 b3_spot left_area
+        move_to left b3 b3_spot left_area shelf left_area
+        release left b3 shelf left_area
+        grasp left b1 handover overlap_area
+        move_to left b1 handover overlap_area tray left_area
+        release left b1 tray left_area"""
+    calls = [line.split() for line in text.strip().splitlines()]
+    sequence = [instantiate(domain, objects, domain.actions[c[0]], tuple(c[1:])) for c in calls]
+    deordered = plan_from_sequence(sequence, PlanStats(planner="hand", planner_s=0.0))
+    _check(problem, deordered)
+    shortest = SequentialPlanner().solve(domain, problem, timeout=60)
+    optimal = OptimalPlanner().solve(domain, problem, timeout=60)
+    assert len(sequence) == shortest.makespan
+    assert deordered.makespan == 9 > optimal.makespan == 6
+
+
+def test_an_unreachable_goal_is_proven_unsolvable():
+    with pytest.raises(Unsolvable, match="unreachable"):
+        OptimalPlanner().solve(bimanual_domain(), _problem("unreachable_block.pddl"), timeout=10)
+
+
+def test_a_goal_of_facts_that_never_hold_together_is_proven_unsolvable():
+    problem = _problem("handover_two_blocks.pddl")
+    both_held = (Atom("lifting", ("b1", "left")), Atom("lifting", ("b2", "left")))
+    with pytest.raises(Unsolvable, match="never hold together"):
+        OptimalPlanner().solve(bimanual_domain(), dataclasses.replace(problem, goal=both_held), 10)
+
+
+@pytest.mark.parametrize("planner", [OptimalPlanner, SequentialPlanner])
+def test_a_goal_no_pair_test_refutes_stops_at_the_horizon_cap(planner):
+    problem = _problem("three_cycle.pddl")
+    with pytest.raises(Unsolvable, match="up to 10 steps"):
+        planner(max_horizon=10).solve(bimanual_domain(), problem, timeout=30)
+
+
+def test_a_goal_that_holds_already_needs_no_step():
+    problem = _problem("handover_two_blocks.pddl")
+    done = dataclasses.replace(problem, goal=(Atom("is_free", ("b1",)),))
+    plan = OptimalPlanner().solve(bimanual_domain(), done, timeout=10)
+    assert plan.makespan == 0 and plan.stats.makespan_optimal
+
+
+def test_a_tiny_time_limit_times_out_or_flags_the_plan_as_not_optimal():
+    problem = _problem("stack5_2piles.pddl")
+    try:
+        plan = OptimalPlanner().solve(bimanual_domain(), problem, timeout=0.05)
+    except PlannerTimeout:
+        return
+    _check(problem, plan)
+    assert not plan.stats.makespan_optimal
+
+
+def test_registered_and_free_of_unified_planning():
+    assert isinstance(get_planner("optimal"), OptimalPlanner)
+    assert isinstance(get_planner("sequential"), SequentialPlanner)
+    code = "import sys, llmmap.plan.optimal; sys.exit('unified_planning' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "makespan"), [("stack5_1pile.pddl", 15),
+                                                ("stack5_2piles.pddl", 15),
+                                                ("stack8_2piles.pddl", 24)])
+def test_stacking_is_proven_optimal(name, makespan):
+    # Every block passes through the left hand (grasp, carry, let go) since the tray is on the
+    # left: three steps per block, which the optimum meets.
+    problem = _problem(name)
+    plan = OptimalPlanner().solve(bimanual_domain(), problem, timeout=120)
+    _check(problem, plan)
+    assert plan.makespan == makespan and plan.stats.makespan_optimal
+
+
+def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
+    # A solver for which the horizons up to 5 never finish: the planner probes a longer
+    # horizon, finds a plan there and, with the shorter ones unsettled, returns it unproven.
+    domain, problem = bimanual_domain(), _problem("handover_two_blocks.pddl")
+    objects = problem.all_objects(domain)
+    known = OptimalPlanner().solve(domain, problem, timeout=60)
+    steps = [[instantiate(domain, objects, domain.actions[a.action], a.args) for a in step]
+             for step in known.steps]
+
+    class Stuck:
+        def __init__(self, *args):
+            pass
+
+        def solve(self, horizon, until):
+            if horizon >= len(steps):
+                return optimal.Outcome.SAT, steps
+            time.sleep(max(0.0, until - time.monotonic()))
+            return optimal.Outcome.UNKNOWN, None
+
+    monkeypatch.setattr(optimal, "StepSolver", Stuck)
+    plan = OptimalPlanner().solve(domain, problem, timeout=1.0)
+    _check(problem, plan)
+    assert plan.makespan == 6 and not plan.stats.makespan_optimal
+    assert plan.stats.makespan_lower_bound < 6
+
+
+@pytest.mark.parametrize("name", ["handover_two_blocks.pddl", "stack4_2piles.pddl"])
+def test_the_clash_groups_cover_every_interfering_pair_that_may_meet(name):
+    # The encoding lists only the interfering pairs of actions on different hands whose
+    # preconditions may hold together; every pair the executor forbids is one of those,
+    # forbidden by the one-action-per-hand rule, or never applicable together.
+    prepared = optimal.prepare(bimanual_domain(), _problem(name))
+    actions = prepared.task.actions
+    covered = {(d, u) for _, ds, us in optimal._clashes(prepared.task, prepared.reach)
+               for d in ds for u in us}
+    for i, a in enumerate(actions):
+        for j, b in enumerate(actions):
+            if not a.delete & (b.pre | b.add) or i == j or set(a.hands) & set(b.hands):
+                continue
+            if prepared.reach.consistent(a.pre | b.pre):
+                assert (i, j) in covered, (str(a), str(b))
