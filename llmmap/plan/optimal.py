@@ -260,16 +260,24 @@ class StepPlanner:
     that is smaller and so proves it) the problem counts as unsolvable.  A horizon that takes
     long while no plan is known yet gets interrupted and a longer one is tried for any plan,
     so a tight time limit may still give a plan (not proven optimal).  Minimising actions at
-    the optimal makespan gets half the time spent so far (at least FEWEST_MIN_S) within the
-    time limit: its proof can take far longer than the makespan's, and the best plan found by
-    then is kept."""
+    the optimal makespan gets `fewest_share` of the time spent so far (at least FEWEST_MIN_S;
+    none when 0) within the time limit: its proof can take far longer than the makespan's,
+    and the best plan found by then is kept.  clasp's `tweety` configuration was about 10 %
+    faster than `jumpy` and the default on the stacking fixtures, within the noise of a
+    shared machine."""
 
     name = "optimal"
     sequential = False
 
-    def __init__(self, configuration: str = "jumpy", max_horizon: int | None = None) -> None:
+    def __init__(
+        self,
+        configuration: str = "tweety",
+        max_horizon: int | None = None,
+        fewest_share: float = FEWEST_SHARE,
+    ) -> None:
         self.options = [f"--configuration={configuration}", "--opt-strategy=bb,hier"]
         self.max_horizon = max_horizon
+        self.fewest_share = fewest_share
 
     def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
         start = time.monotonic()
@@ -281,8 +289,8 @@ class StepPlanner:
             solver = StepSolver(prepared, self.sequential, self.options)
             search = self._search(solver, prepared, deadline, timeout)
             steps = search.best
-            if steps is not None and search.optimal and not self.sequential:
-                budget = max(FEWEST_MIN_S, FEWEST_SHARE * (time.monotonic() - start))
+            if steps is not None and search.optimal and not self.sequential and self.fewest_share:
+                budget = max(FEWEST_MIN_S, self.fewest_share * (time.monotonic() - start))
                 fewer = solver.fewest_actions(len(steps), min(deadline, time.monotonic() + budget))
                 if fewer is not None and sum(map(len, fewer)) < sum(map(len, steps)):
                     steps = fewer
