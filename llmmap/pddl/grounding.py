@@ -71,23 +71,41 @@ def instantiate(
     return _ground(domain, objects, schema, binding)
 
 
+@dataclass(frozen=True)
+class _HandSlots:
+    """Which of a schema's parameters are hands, and which hands it names as constants."""
+
+    params: tuple[str, ...]
+    constants: frozenset[str]
+
+    @classmethod
+    def of(cls, domain: Domain, objects: Mapping[str, str], schema: ActionSchema) -> _HandSlots:
+        atoms = (*schema.precondition, *schema.add, *schema.delete)
+        return cls(
+            params=tuple(p.name for p in schema.params if domain.is_subtype(p.type, AGENT_TYPE)),
+            constants=frozenset(
+                arg
+                for atom in atoms
+                for arg in atom.args
+                if not arg.startswith("?") and domain.is_subtype(objects.get(arg, ""), AGENT_TYPE)
+            ),
+        )
+
+
 def _ground(
-    domain: Domain, objects: Mapping[str, str], schema: ActionSchema, binding: Mapping[str, str]
+    domain: Domain,
+    objects: Mapping[str, str],
+    schema: ActionSchema,
+    binding: Mapping[str, str],
+    slots: _HandSlots | None = None,
 ) -> GroundAction:
+    slots = slots or _HandSlots.of(domain, objects, schema)
     pre = frozenset(a.substitute(binding) for a in schema.precondition)
     add = frozenset(a.substitute(binding) for a in schema.add)
     delete = frozenset(a.substitute(binding) for a in schema.delete) - add
-    hands = sorted(
-        {binding[p.name] for p in schema.params if domain.is_subtype(p.type, AGENT_TYPE)}
-        | {
-            arg
-            for atom in (*schema.precondition, *schema.add, *schema.delete)
-            for arg in atom.args
-            if not arg.startswith("?") and domain.is_subtype(objects.get(arg, ""), AGENT_TYPE)
-        }
-    )
+    hands = tuple(sorted({binding[p] for p in slots.params} | slots.constants))
     args = tuple(binding[p.name] for p in schema.params)
-    return GroundAction(schema.name, args, tuple(hands), pre, add, delete)
+    return GroundAction(schema.name, args, hands, pre, add, delete)
 
 
 def ground(domain: Domain, problem: Problem) -> GroundTask:
@@ -100,6 +118,8 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
                 by_type[t].append(name)
     reached: set[Atom] = set(problem.init)
     actions: dict[tuple[str, tuple[str, ...]], GroundAction] = {}
+    seen: set[tuple[str, tuple[str, ...]]] = set()
+    slots = {name: _HandSlots.of(domain, objects, a) for name, a in domain.actions.items()}
     while True:
         facts_by_pred: dict[str, list[Atom]] = defaultdict(list)
         for fact in reached:
@@ -107,9 +127,14 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
         before = len(reached)
         for schema in domain.actions.values():
             for binding in _bindings(domain, schema, facts_by_pred, by_type, objects):
-                action = _ground(domain, objects, schema, binding)
-                if (action.name, action.args) not in actions:
-                    actions[(action.name, action.args)] = action
+                key = (schema.name, tuple(binding[p.name] for p in schema.params))
+                if key in seen:
+                    continue
+                seen.add(key)
+                action = _ground(domain, objects, schema, binding, slots[schema.name])
+                # An action that changes nothing (a move from a point to itself) is never needed.
+                if action.delete or not action.add <= action.pre:
+                    actions[key] = action
                     reached |= action.add
         if len(reached) == before:
             break
