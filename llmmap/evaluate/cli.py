@@ -1,17 +1,10 @@
-"""`llmmap bench` and `llmmap report`: `add_commands` registers them on the main parser.
-
-`python -m llmmap.evaluate.cli` runs just these two commands, with the main CLI's error
-handling, for use before (or without) the main parser."""
+"""`llmmap bench` and `llmmap report`: `add_commands` registers them on the main parser."""
 
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Sequence
 
-from llmmap.errors import InputError, LlmmapError
-
-EXIT_INTERRUPTED = 130
+from llmmap.errors import InputError
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -167,21 +160,3 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "-o", "--output", metavar="REPORT", help="folder for the report (default: DIR/report)"
     )
     p.set_defaults(run=cmd_report)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="llmmap")
-    add_commands(parser.add_subparsers(dest="command", required=True, metavar="COMMAND"))
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except LlmmapError as e:
-        print(f"llmmap: error: {e}", file=sys.stderr)
-        return e.exit_code
-    except KeyboardInterrupt:
-        print("llmmap: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -10,10 +10,10 @@ from contextlib import closing
 
 import pytest
 
+from llmmap.cli import main
 from llmmap.errors import InputError, Unsolvable
 from llmmap.evaluate import bench as bench_module
 from llmmap.evaluate.bench import Job, Settings, bench, instances, run_instance
-from llmmap.evaluate.cli import main
 from llmmap.evaluate.executors import InlineExecutor, ProcessExecutor, RayExecutor, make_executor
 from llmmap.evaluate.store import RESULTS, Instance, read_records
 from llmmap.llm.base import CallRecord
@@ -106,7 +106,7 @@ def bench_command(out, *extra) -> list[str]:
     return [
         sys.executable,
         "-m",
-        "llmmap.evaluate.cli",
+        "llmmap.cli",
         "bench",
         "--families",
         "servewater,servefruit",

@@ -3,7 +3,7 @@
 import json
 import statistics
 
-from llmmap.evaluate.cli import main
+from llmmap.cli import main
 from llmmap.evaluate.store import StoreWriter
 
 from .records import record
