@@ -9,6 +9,19 @@ from llmmap.pddl.parser import parse_problem
 FIXTURES = Path(__file__).parent / "fixtures"
 
 
+def processes_with(*markers: str) -> list[str]:
+    """Return the command lines of running processes that contain every marker."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if all(m in cmdline for m in markers):
+            out.append(cmdline)
+    return out
+
+
 @pytest.fixture
 def domain() -> Domain:
     return bimanual_domain()

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 from llmmap.errors import PddlError
 from llmmap.pddl.grounding import GroundAction, instantiate
-from llmmap.pddl.model import Atom, Domain
+from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.model import ParallelPlan
 from llmmap.scene.model import Frozen
 
@@ -177,6 +177,11 @@ def execute(
         actions_executed=count,
         final_state=tuple(str(a) for a in sorted(state)),
     )
+
+
+def execute_problem(domain: Domain, problem: Problem, plan: ParallelPlan) -> ExecutionReport:
+    """Execute the plan from a PDDL problem's initial state and check the problem's goal."""
+    return execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan)
 
 
 def _hand(action: GroundAction) -> str | None:

@@ -25,7 +25,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from llmmap.errors import PlannerCrashed, PlannerMissing, PlannerTimeout, Unsolvable
-from llmmap.execute.executor import execute
+from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import GroundAction
 from llmmap.pddl.model import Domain, Problem
 from llmmap.plan.deadline import run_with_deadline
@@ -77,12 +77,11 @@ class FmapPlanner:
         stats = PlanStats(planner=self.name, planner_s=planner_s, sequential_length=len(actions))
         own = plan_from_steps(steps, stats)
         deordered = plan_from_sequence(actions, stats)
-        objects = problem.all_objects(domain)
-        report = execute(domain, objects, problem.init, problem.goal, deordered)
+        report = execute_problem(domain, problem, deordered)
         if not report.success:
             # FMAP can end "solved" with a plan that is not one, e.g. empty after an error.
             raise PlannerCrashed(f"fmap returned an invalid plan: {report.failure}")
-        valid = execute(domain, objects, problem.init, problem.goal, own).success
+        valid = execute_problem(domain, problem, own).success
         return (own if valid else None), deordered
 
 
@@ -152,8 +151,10 @@ def fmap_steps(
             raise PlannerCrashed("fmap failed: " + " | ".join(errors[:3]))
     plan = solved_plan(result, "fmap")
     return [
-        [to_ground_action(domain, problem, ai.action.name, ai.agent.name, _names(ai))
-         for ai in step]
+        [
+            to_ground_action(domain, problem, ai.action.name, ai.agent.name, _names(ai))
+            for ai in step
+        ]
         for step in time_steps(plan)
     ]
 

@@ -122,7 +122,7 @@ def _adds_two(inv: Invariant, schema: ActionSchema) -> bool:
     """Return whether the schema may add two distinct atoms to one group."""
     adds = [e for e in schema.add if inv.key(e) is not None]
     for i, e in enumerate(adds):
-        for e2 in adds[i + 1:]:
+        for e2 in adds[i + 1 :]:
             sub = _unify(inv.key(e), inv.key(e2))  # type: ignore[arg-type]
             if sub is None or _apply(e, sub) == _apply(e2, sub):
                 continue
@@ -198,8 +198,10 @@ def synthesise(
     queue: list[Invariant] = []
     for pred, n in sorted(fluents.items()):
         for counted in (None, *range(n)):
-            order = tuple(COUNTED if i == counted else i - (counted is not None and i > counted)
-                          for i in range(n))
+            order = tuple(
+                COUNTED if i == counted else i - (counted is not None and i > counted)
+                for i in range(n)
+            )
             queue.append(Invariant(frozenset({(pred, order)}), n - (counted is not None)))
     seen = set(queue)
     found: list[tuple[Invariant, bool]] = []
@@ -276,5 +278,3 @@ def _two_in_a_group(action: GroundAction, member_of: dict[Atom, list[int]]) -> b
                 return True
             seen.add(g)
     return False
-
-

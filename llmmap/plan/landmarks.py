@@ -45,8 +45,11 @@ def landmarks(task: GroundTask, reach: PairReach) -> list[frozenset[int]]:
 
     def may_be_last(i: int, f: Atom, context: frozenset[Atom]) -> bool:
         a = actions[i]
-        return all(c in a.add or (c not in a.delete and alongside(i, c)) or kept_while(c, f)
-                   for c in context if c != f)
+        return all(
+            c in a.add or (c not in a.delete and alongside(i, c)) or kept_while(c, f)
+            for c in context
+            if c != f
+        )
 
     def true_throughout(f: Atom, context: frozenset[Atom]) -> bool:
         """Return whether f may hold from the start until the context holds."""
@@ -82,6 +85,7 @@ def _disjoint(sets: list[frozenset[int]]) -> int:
 
 def busiest_hand(task: GroundTask, found: list[frozenset[int]]) -> int:
     """Return a lower bound on the makespan: the most actions one hand must do."""
+
     def only(hand: str) -> list[frozenset[int]]:
         return [s for s in found if all(hand in task.actions[i].hands for i in s)]
 

@@ -125,8 +125,9 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
     fluents: dict[str, Any] = {}
     for pred in domain.predicates.values():
         drop = None if pred.name in split.shared else split.hand_arg.get(pred.name)
-        sig = OrderedDict((q.name.lstrip("?"), user_type(q.type))
-                          for i, q in enumerate(pred.params) if i != drop)
+        sig = OrderedDict(
+            (q.name.lstrip("?"), user_type(q.type)) for i, q in enumerate(pred.params) if i != drop
+        )
         fluents[pred.name] = Fluent(pred.name, tm.BoolType(), sig, environment=env)
         if pred.name not in split.hand_arg or pred.name in split.shared:
             ma.ma_environment.add_fluent(fluents[pred.name], default_initial_value=False)
@@ -174,11 +175,17 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
         hand_at = _hand_param(domain, schema)
         owners = split.hands if hand_at is not None else split.hands[:1]
         for owner in owners:
-            params = OrderedDict((p.name.lstrip("?"), user_type(p.type))
-                                 for i, p in enumerate(schema.params) if i != hand_at)
+            params = OrderedDict(
+                (p.name.lstrip("?"), user_type(p.type))
+                for i, p in enumerate(schema.params)
+                if i != hand_at
+            )
             action = InstantaneousAction(schema.name, params, env)
-            binding = {p.name: action.parameter(p.name.lstrip("?"))
-                       for i, p in enumerate(schema.params) if i != hand_at}
+            binding = {
+                p.name: action.parameter(p.name.lstrip("?"))
+                for i, p in enumerate(schema.params)
+                if i != hand_at
+            }
             for atom in schema.precondition:
                 action.add_precondition(expression(atom, owner, binding))
             for atom in schema.delete:

@@ -70,8 +70,13 @@ def pair_reach(task: GroundTask) -> PairReach:
     facts = tuple(sorted(task.facts))
     index = {f: i for i, f in enumerate(facts)}
     ops = [
-        (_mask(index[f] for f in a.pre), [index[f] for f in a.pre], [index[f] for f in a.add],
-         _mask(index[f] for f in a.add), _mask(index[f] for f in a.delete))
+        (
+            _mask(index[f] for f in a.pre),
+            [index[f] for f in a.pre],
+            [index[f] for f in a.add],
+            _mask(index[f] for f in a.add),
+            _mask(index[f] for f in a.delete),
+        )
         for a in task.actions
     ]
     init = _mask(index[f] for f in task.init)

@@ -70,11 +70,14 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         unmet = sorted(g for g in task.goal if not reach.reached(g))
         if unmet:
             raise Unsolvable("the goal is unreachable: " + " ".join(map(str, unmet)))
-        raise Unsolvable("the goal asks for facts that never hold together: "
-                         + " ".join(f"{p} and {q}" for p, q in reach.mutex_pairs(task.goal)))
+        raise Unsolvable(
+            "the goal asks for facts that never hold together: "
+            + " ".join(f"{p} and {q}" for p, q in reach.mutex_pairs(task.goal))
+        )
     # An action that changes nothing never helps; one whose precondition is mutex never fires.
-    kept = tuple(a for a in task.actions
-                 if (a.delete or not a.add <= a.pre) and reach.consistent(a.pre))
+    kept = tuple(
+        a for a in task.actions if (a.delete or not a.add <= a.pre) and reach.consistent(a.pre)
+    )
     task = GroundTask(kept, task.init, task.goal, task.hands)
     fluents = _fluents(task)
     # h^2 finds every pair of a fact group in the tasks seen; the union makes sure of it.
@@ -90,8 +93,16 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
     states = _state_bound(task, groups)
     cap = max_horizon if max_horizon is not None else max(actions, len(fluents))
     proven = states - 1 <= cap
-    return Prepared(task, groups, reach, mutexes, bound, actions,
-                    max(actions, states - 1) if proven else cap, proven)
+    return Prepared(
+        task,
+        groups,
+        reach,
+        mutexes,
+        bound,
+        actions,
+        max(actions, states - 1) if proven else cap,
+        proven,
+    )
 
 
 def _fluents(task: GroundTask) -> set[Atom]:
@@ -137,8 +148,11 @@ def _clashes(task: GroundTask, reach: PairReach) -> Iterator[tuple[Atom, list[in
             alongside = 0
             for i in ds:
                 alongside |= beside[i]
-            meet = [u for u in users[f]
-                    if not set(hands[u]) & set(occupied) and pre[u] & alongside == pre[u]]
+            meet = [
+                u
+                for u in users[f]
+                if not set(hands[u]) & set(occupied) and pre[u] & alongside == pre[u]
+            ]
             if meet:
                 yield f, ds, meet
 
@@ -349,10 +363,14 @@ class StepPlanner:
     @staticmethod
     def _cap_message(prepared: Prepared) -> str:
         if prepared.cap_proven:
-            return (f"no plan exists: none has up to {prepared.cap} steps, and a shortest plan "
-                    "never visits a state twice")
-        return (f"no plan of up to {prepared.cap} steps (the horizon cap); treated as "
-                "unsolvable, not proven")
+            return (
+                f"no plan exists: none has up to {prepared.cap} steps, and a shortest plan "
+                "never visits a state twice"
+            )
+        return (
+            f"no plan of up to {prepared.cap} steps (the horizon cap); treated as "
+            "unsolvable, not proven"
+        )
 
 
 class OptimalPlanner(StepPlanner):

@@ -42,7 +42,6 @@ def get_planner(name: str) -> Planner:
     return factory()
 
 
-
 # The default first: the CLI lists the planners in this order.
 register("optimal", "llmmap.plan.optimal:OptimalPlanner")
 register("sequential", "llmmap.plan.optimal:SequentialPlanner")

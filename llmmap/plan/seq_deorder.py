@@ -120,8 +120,20 @@ def bfws_plan(domain: Domain, problem: Problem, search: str) -> list[GroundActio
     working directory is a fresh temp dir)."""
     Path("domain.pddl").write_text(domain_to_pddl(domain))
     Path("problem.pddl").write_text(problem_to_pddl(problem))
-    command = [sys.executable, "-c", _LAPKT_MAIN, "BFWS", "-d", "domain.pddl",
-               "-p", "problem.pddl", "--plan_file", "plan.ipc", "--search_type", search]
+    command = [
+        sys.executable,
+        "-c",
+        _LAPKT_MAIN,
+        "BFWS",
+        "-d",
+        "domain.pddl",
+        "-p",
+        "problem.pddl",
+        "--plan_file",
+        "plan.ipc",
+        "--search_type",
+        search,
+    ]
     run = subprocess.run(command, capture_output=True, text=True, check=False)
     plan_file = Path("plan.ipc")
     if "Plan found with cost: NOTFOUND" in run.stdout:  # LAPKT still says SUCCESS

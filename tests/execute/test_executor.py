@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from llmmap.execute.executor import execute
+from llmmap.execute.executor import execute_problem
 from llmmap.plan.model import ParallelPlan, PlanAction
 
 from ..conftest import FIXTURES
@@ -18,8 +18,7 @@ def plan() -> ParallelPlan:
 
 
 def run(domain, problem, plan):
-    objects = problem.all_objects(domain)
-    return execute(domain, objects, problem.init, problem.goal, plan)
+    return execute_problem(domain, problem, plan)
 
 
 def with_steps(plan: ParallelPlan, steps) -> ParallelPlan:

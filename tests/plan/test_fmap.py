@@ -9,11 +9,13 @@ import pytest
 
 from llmmap.domain import bimanual_domain
 from llmmap.errors import PlannerMissing, PlannerTimeout, Unsolvable
-from llmmap.execute.executor import execute
+from llmmap.execute.executor import execute_problem
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_problem
 from llmmap.plan import fmap
 from llmmap.plan.planners import get_planner
+
+from ..conftest import processes_with
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -30,19 +32,11 @@ def _fmap_installed() -> None:
 
 
 def _passes(domain, problem, plan) -> bool:
-    return execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan).success
+    return execute_problem(domain, problem, plan).success
 
 
 def _fmap_processes() -> list[str]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        try:
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
-            continue
-        if "FMAP.jar" in cmdline and "llmmap-fmap-" in cmdline:
-            out.append(cmdline)
-    return out
+    return processes_with("FMAP.jar", "llmmap-fmap-")
 
 
 def _hold_lock(held, release) -> None:

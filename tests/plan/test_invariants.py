@@ -10,8 +10,10 @@ from llmmap.plan.invariants import prune
 from llmmap.plan.mutex import pair_reach
 from llmmap.plan.optimal import OptimalPlanner
 
-PROBLEMS = [Path(__file__).parents[1] / "fixtures" / "handover_two_blocks.pddl",
-            Path(__file__).parent / "fixtures" / "stack4_2piles.pddl"]
+PROBLEMS = [
+    Path(__file__).parents[1] / "fixtures" / "handover_two_blocks.pddl",
+    Path(__file__).parent / "fixtures" / "stack4_2piles.pddl",
+]
 
 
 def _task(path: Path):
@@ -23,8 +25,11 @@ def test_finds_the_hand_and_the_location_groups():
     domain, _, task = _task(PROBLEMS[0])
     _, groups = prune(domain, task)
     exact = {g.facts for g in groups if g.exactly_one}
-    hand = {Atom("available", ("left",)), Atom("lifting", ("b1", "left")),
-            Atom("lifting", ("b2", "left"))}
+    hand = {
+        Atom("available", ("left",)),
+        Atom("lifting", ("b1", "left")),
+        Atom("lifting", ("b2", "left")),
+    }
     assert frozenset(hand) in exact
     # b2 lies at a point, is held above a block, or rests on one: exactly one of them.
     where = next(g for g in exact if Atom("object_at_point", ("b2", "b2_spot")) in g)

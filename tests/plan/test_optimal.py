@@ -8,7 +8,7 @@ import pytest
 
 from llmmap.domain import bimanual_domain
 from llmmap.errors import PlannerTimeout, Unsolvable
-from llmmap.execute.executor import execute
+from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import instantiate
 from llmmap.pddl.model import Atom, Problem
 from llmmap.pddl.parser import parse_problem
@@ -29,7 +29,7 @@ def _problem(name: str) -> Problem:
 
 def _check(problem: Problem, plan: ParallelPlan) -> None:
     domain = bimanual_domain()
-    report = execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan)
+    report = execute_problem(domain, problem, plan)
     assert report.success, report.failure
     assert plan.stats.makespan_lower_bound <= plan.makespan
 
@@ -59,8 +59,9 @@ def test_optimal_finds_and_proves_the_known_optimum(name, makespan, actions):
     assert plan.stats.planner == "optimal" and plan.stats.planner_s > 0
 
 
-@pytest.mark.parametrize(("name", "actions"), [("handover_two_blocks.pddl", 9),
-                                               ("handover_assignment.pddl", 12)])
+@pytest.mark.parametrize(
+    ("name", "actions"), [("handover_two_blocks.pddl", 9), ("handover_assignment.pddl", 12)]
+)
 def test_sequential_finds_the_fewest_actions_one_per_step(name, actions):
     problem = _problem(name)
     plan = SequentialPlanner().solve(bimanual_domain(), problem, timeout=60)
@@ -142,9 +143,10 @@ def test_registered_and_free_of_unified_planning():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "makespan"), [("stack5_1pile.pddl", 15),
-                                                ("stack5_2piles.pddl", 15),
-                                                ("stack8_2piles.pddl", 24)])
+@pytest.mark.parametrize(
+    ("name", "makespan"),
+    [("stack5_1pile.pddl", 15), ("stack5_2piles.pddl", 15), ("stack8_2piles.pddl", 24)],
+)
 def test_stacking_is_proven_optimal(name, makespan):
     # Every block passes through the left hand (grasp, carry, let go) since the tray is on the
     # left: three steps per block, which the optimum meets.
@@ -160,8 +162,10 @@ def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
     domain, problem = bimanual_domain(), _problem("handover_two_blocks.pddl")
     objects = problem.all_objects(domain)
     known = OptimalPlanner().solve(domain, problem, timeout=60)
-    steps = [[instantiate(domain, objects, domain.actions[a.action], a.args) for a in step]
-             for step in known.steps]
+    steps = [
+        [instantiate(domain, objects, domain.actions[a.action], a.args) for a in step]
+        for step in known.steps
+    ]
 
     class Stuck:
         def __init__(self, *args):
@@ -187,8 +191,12 @@ def test_the_clash_groups_cover_every_interfering_pair_that_may_meet(name):
     # forbidden by the one-action-per-hand rule, or never applicable together.
     prepared = optimal.prepare(bimanual_domain(), _problem(name))
     actions = prepared.task.actions
-    covered = {(d, u) for _, ds, us in optimal._clashes(prepared.task, prepared.reach)
-               for d in ds for u in us}
+    covered = {
+        (d, u)
+        for _, ds, us in optimal._clashes(prepared.task, prepared.reach)
+        for d in ds
+        for u in us
+    }
     for i, a in enumerate(actions):
         for j, b in enumerate(actions):
             if not a.delete & (b.pre | b.add) or i == j or set(a.hands) & set(b.hands):

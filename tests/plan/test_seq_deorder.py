@@ -5,12 +5,14 @@ import pytest
 
 from llmmap.domain import bimanual_domain
 from llmmap.errors import PlannerMissing, PlannerTimeout, Unsolvable
-from llmmap.execute.executor import execute
+from llmmap.execute.executor import execute_problem
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_problem
 from llmmap.plan.planners import get_planner
 from llmmap.plan.seq_deorder import BfwsDeorderPlanner, SeqDeorderPlanner
 from llmmap.plan.unified import require
+
+from ..conftest import processes_with
 
 FIXTURES = Path(__file__).parent / "fixtures"
 # Each block on the other: reachable ignoring deletes, impossible with them.
@@ -38,7 +40,7 @@ def test_plans_pass_the_executor(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     domain, problem = bimanual_domain(), _problem(name)
     plan = get_planner("seq-deorder").solve(domain, problem, timeout=60)
-    report = execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan)
+    report = execute_problem(domain, problem, plan)
     assert report.success, report.failure
     assert plan.stats.planner == "seq-deorder"
     assert plan.stats.planner_s > 0
@@ -52,19 +54,11 @@ def test_lama_alias_is_accepted():
     _planners_installed()
     domain, problem = bimanual_domain(), _problem("up_toy.pddl")
     plan = SeqDeorderPlanner("lama-first").solve(domain, problem, timeout=60)
-    assert execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan).success
+    assert execute_problem(domain, problem, plan).success
 
 
 def _downward_processes() -> list[str]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        try:
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
-            continue
-        if "llmmap-seq-deorder-" in cmdline:
-            out.append(cmdline)
-    return out
+    return processes_with("llmmap-seq-deorder-")
 
 
 @pytest.mark.slow
@@ -93,7 +87,7 @@ def test_bfws_plans_pass_the_executor(name, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     domain, problem = bimanual_domain(), _problem(name)
     plan = BfwsDeorderPlanner().solve(domain, problem, timeout=60)
-    assert execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan).success
+    assert execute_problem(domain, problem, plan).success
     assert plan.stats.planner == "seq-deorder-bfws"
     assert list(tmp_path.iterdir()) == []
 
