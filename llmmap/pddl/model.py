@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 ROOT_TYPE = "object"
 
 
-@dataclass(frozen=True, order=True)
-class Atom:
-    """A predicate applied to arguments: object names, or ?variables inside a schema."""
+class Atom(NamedTuple):
+    """A predicate applied to arguments: object names, or ?variables inside a schema.
+
+    A tuple, not a dataclass: grounding and the planners hash and compare atoms millions of
+    times, and a tuple does both in C."""
 
     predicate: str
     args: tuple[str, ...] = ()

@@ -27,6 +27,8 @@ class PlanStats(Frozen):
     total_s: float = 0.0
     makespan_optimal: bool = False
     makespan_lower_bound: int = 0
+    # Whether no plan of this makespan has fewer actions (proven by the optimal planners only).
+    actions_minimal: bool = False
     sequential_length: int | None = None  # the sequential plan's length, where one was deordered
 
 

@@ -37,7 +37,7 @@ Steps = list[list[GroundAction]]
 PROBE_SHARE = 0.1
 PROBE_MIN_S = 0.25
 # Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S.
-FEWEST_SHARE = 0.5
+FEWEST_SHARE = 1.0
 FEWEST_MIN_S = 0.5
 
 
@@ -234,13 +234,13 @@ class StepSolver:
             return Outcome.SAT, best
         return Outcome.UNKNOWN, best
 
-    def fewest_actions(self, horizon: int, deadline: float) -> Steps | None:
-        """Return the plan of `horizon` steps with the fewest actions found before the deadline."""
+    def fewest_actions(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
+        """Return the plan of `horizon` steps with the fewest actions, SAT when that is proven,
+        or UNKNOWN and the best plan found before the deadline."""
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
-        _, best = self.solve(horizon, deadline)
-        return best
+        return self.solve(horizon, deadline)
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
         steps: Steps = [[] for _ in range(horizon)]
@@ -275,8 +275,9 @@ class StepPlanner:
     long while no plan is known yet gets interrupted and a longer one is tried for any plan,
     so a tight time limit may still give a plan (not proven optimal).  Minimising actions at
     the optimal makespan gets `fewest_share` of the time spent so far (at least FEWEST_MIN_S;
-    none when 0) within the time limit: its proof can take far longer than the makespan's,
-    and the best plan found by then is kept.  clasp's `tweety` configuration was about 10 %
+    none when 0) within the time limit; `stats.actions_minimal` says whether it finished.
+    Core-guided optimisation (`usc`) proved the fewest actions on StackBlock-5 in 0.01-0.2 s
+    where branch-and-bound took up to 5 s.  clasp's `tweety` configuration was about 10 %
     faster than `jumpy` and the default on the stacking fixtures, within the noise of a
     shared machine."""
 
@@ -289,7 +290,7 @@ class StepPlanner:
         max_horizon: int | None = None,
         fewest_share: float = FEWEST_SHARE,
     ) -> None:
-        self.options = [f"--configuration={configuration}", "--opt-strategy=bb,hier"]
+        self.options = [f"--configuration={configuration}", "--opt-strategy=usc"]
         self.max_horizon = max_horizon
         self.fewest_share = fewest_share
 
@@ -298,16 +299,21 @@ class StepPlanner:
         deadline = start + timeout
         prepared = prepare(domain, problem, self.max_horizon)
         if prepared.task.goal <= prepared.task.init:
-            return plan_from_steps([], self._stats(start, True, 0))
+            return plan_from_steps([], self._stats(start, True, 0, True))
         try:
             solver = StepSolver(prepared, self.sequential, self.options)
             search = self._search(solver, prepared, deadline, timeout)
             steps = search.best
+            # One action per step at the fewest steps is already the fewest actions.
+            fewest = self.sequential and search.optimal
             if steps is not None and search.optimal and not self.sequential and self.fewest_share:
                 budget = max(FEWEST_MIN_S, self.fewest_share * (time.monotonic() - start))
-                fewer = solver.fewest_actions(len(steps), min(deadline, time.monotonic() + budget))
-                if fewer is not None and sum(map(len, fewer)) < sum(map(len, steps)):
+                outcome, fewer = solver.fewest_actions(
+                    len(steps), min(deadline, time.monotonic() + budget)
+                )
+                if fewer is not None and sum(map(len, fewer)) <= sum(map(len, steps)):
                     steps = fewer
+                fewest = outcome is Outcome.SAT
         except RuntimeError as e:  # clingo reports its own failures as RuntimeError
             raise PlannerCrashed(f"clingo failed: {e}") from e
         if steps is None:
@@ -316,7 +322,7 @@ class StepPlanner:
             raise PlannerTimeout(
                 f"no plan within {timeout:g} s; none has fewer than {search.lower_bound} steps"
             )
-        stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)))
+        stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)), fewest)
         return plan_from_steps(steps, stats)
 
     def _search(
@@ -352,12 +358,13 @@ class StepPlanner:
             # No plan of `horizon` steps means none shorter either: empty steps pad any plan.
             search.lower_bound = max(search.lower_bound, horizon + 1)
 
-    def _stats(self, start: float, optimal: bool, lower_bound: int) -> PlanStats:
+    def _stats(self, start: float, optimal: bool, lower_bound: int, fewest: bool) -> PlanStats:
         return PlanStats(
             planner=self.name,
             planner_s=time.monotonic() - start,
             makespan_optimal=optimal,
             makespan_lower_bound=lower_bound,
+            actions_minimal=fewest,
         )
 
     @staticmethod

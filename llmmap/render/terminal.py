@@ -37,8 +37,9 @@ def print_run(
     optimal = (
         "proven minimal" if stats.makespan_optimal else f"lower bound {stats.makespan_lower_bound}"
     )
+    fewest = " (fewest at this makespan)" if stats.actions_minimal else ""
     console.print(
-        f"makespan {run.plan.makespan} ({optimal}), {len(run.plan.actions)} actions, "
+        f"makespan {run.plan.makespan} ({optimal}), {len(run.plan.actions)} actions{fewest}, "
         f"planner {stats.planner}"
     )
     console.print(

@@ -55,7 +55,7 @@ def test_optimal_finds_and_proves_the_known_optimum(name, makespan, actions):
     assert plan.makespan == makespan
     assert plan.stats.makespan_optimal
     assert plan.stats.makespan_lower_bound == makespan
-    assert len(plan.actions) == actions
+    assert len(plan.actions) == actions and plan.stats.actions_minimal
     assert plan.stats.planner == "optimal" and plan.stats.planner_s > 0
 
 
@@ -69,6 +69,7 @@ def test_sequential_finds_the_fewest_actions_one_per_step(name, actions):
     assert plan.makespan == actions == len(plan.actions)
     assert all(len(step) == 1 for step in plan.steps)
     assert plan.stats.makespan_optimal and plan.stats.planner == "sequential"
+    assert plan.stats.actions_minimal
 
 
 def test_deordering_a_shortest_sequential_plan_is_worse_than_the_optimum():
