@@ -157,32 +157,140 @@ def _clashes(task: GroundTask, reach: PairReach) -> Iterator[tuple[Atom, list[in
                 yield f, ds, meet
 
 
-def encode(prepared: Prepared, sequential: bool = False) -> str:
-    """Return the task as facts for `steps.lp`, with facts and actions numbered; one action per
-    step needs no interference facts."""
+@dataclass(frozen=True)
+class ActionClass:
+    """Ground actions that differ only in facts of fact groups they require, e.g. the moves
+    of one object to one point from wherever it is.  Choosing the class, not the action,
+    keeps the encoding small.  At most one member applies in any state; a member deletes (or
+    deletes and adds back) its own fact of each group it `clears`, and as that is the one
+    fact of the group that holds, emptying the group does the same."""
+
+    members: tuple[int, ...]  # action numbers
+    pre: frozenset[Atom]  # what every member needs
+    add: frozenset[Atom]
+    delete: frozenset[Atom]  # what every member deletes besides the groups it clears
+    clears: tuple[int, ...]
+    varying: tuple[frozenset[Atom], ...]  # per member, what it needs besides `pre`
+
+
+def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
+    """Merge the actions that may share a class; the rest are classes of one."""
+    task = prepared.task
+    group_of: dict[Atom, int] = {}
+    for g, group in enumerate(prepared.groups):
+        for f in sorted(group.facts):
+            group_of.setdefault(f, g)
+    fluents = _fluents(task)  # static preconditions hold throughout: they tell no action apart
+    candidates: dict[tuple, list[int]] = defaultdict(list)
+    for i, a in enumerate(task.actions):
+        grouped = frozenset(f for f in a.pre & fluents if f in group_of)
+        # Per group the role of the action's fact in it: consumed, or only tested.
+        roles = tuple(sorted((group_of[f], f in a.delete or f in a.add) for f in grouped))
+        if len({g for g, _ in roles}) < len(roles):
+            roles, grouped = (("alone", i),), frozenset()  # two facts of one group: never merged
+        key = (a.name, a.hands, (a.pre & fluents) - grouped, a.add, a.delete - grouped, roles)
+        candidates[key].append(i)
+    classes: list[ActionClass] = []
+    for members in candidates.values():
+        for part in _exclusive_parts(task, members, group_of, prepared.reach):
+            classes.append(_action_class(task, part, group_of))
+    return tuple(classes)
+
+
+def _action_class(task: GroundTask, members: list[int], group_of: dict[Atom, int]) -> ActionClass:
+    actions = [task.actions[i] for i in members]
+    if len(actions) == 1:
+        a = actions[0]
+        return ActionClass(tuple(members), a.pre, a.add, a.delete, (), (frozenset(),))
+    grouped = [frozenset(f for f in a.pre if f in group_of) for a in actions]
+    common = frozenset.intersection(*grouped)
+    varying = [g - common for g in grouped]
+    first = actions[0]
+    clears = sorted({group_of[f] for f in varying[0] if f in first.delete or f in first.add})
+    return ActionClass(
+        members=tuple(members),
+        pre=(first.pre - grouped[0]) | common,
+        add=first.add,
+        delete=first.delete - varying[0],
+        clears=tuple(clears),
+        varying=tuple(varying),
+    )
+
+
+def _exclusive_parts(
+    task: GroundTask, members: list[int], group_of: dict[Atom, int], reach: PairReach
+) -> list[list[int]]:
+    """Split the members so that no two of a part can apply in one state: otherwise both
+    would be chosen at once, and a class stands for one action."""
+    parts: list[list[tuple[int, frozenset[Atom]]]] = []
+    for i in members:
+        grouped = frozenset(f for f in task.actions[i].pre if f in group_of)
+        for part in parts:
+            if all(not reach.consistent(grouped | other) for _, other in part):
+                part.append((i, grouped))
+                break
+        else:
+            parts.append([(i, grouped)])
+    return [[i for i, _ in part] for part in parts]
+
+
+@dataclass(frozen=True)
+class Encoding:
+    """The facts for `steps.lp`, and the classes its `occ(K,T)` atoms number."""
+
+    facts: str
+    classes: tuple[ActionClass, ...]
+
+
+def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
+    """Return the task as facts for `steps.lp`, with facts, classes and actions numbered; one
+    action per step needs no interference facts."""
     task = prepared.task
     fluents = sorted(_fluents(task))
     num = {f: i for i, f in enumerate(fluents)}
     hands = {h: i for i, h in enumerate(task.hands)}
+    classes = action_classes(prepared)
+    class_of = {i: k for k, c in enumerate(classes) for i in c.members}
     out: list[str] = []
-    for i, a in enumerate(task.actions):
-        out.append(f"action({i}).")
-        out += [f"uses({i},{hands[h]})." for h in a.hands]
-        out += [f"pre({i},{num[f]})." for f in a.pre if f in num]
-        out += [f"add({i},{num[f]})." for f in a.add]
-        out += [f"del({i},{num[f]})." for f in a.delete]
+    for k, c in enumerate(classes):
+        out.append(f"class({k}).")
+        out += [f"uses({k},{hands[h]})." for h in task.actions[c.members[0]].hands]
+        out += [f"pre({k},{num[f]})." for f in c.pre if f in num]
+        out += [f"add({k},{num[f]})." for f in c.add]
+        out += [f"del({k},{num[f]})." for f in c.delete]
+        out += [f"clears({k},{g})." for g in c.clears]
+        if len(c.members) > 1:
+            for i, varying in zip(c.members, c.varying, strict=True):
+                out.append(f"mem({k},{i}).")
+                out += [f"mpre({i},{num[f]})." for f in varying]
     clashes = () if sequential else _clashes(task, prepared.reach)
     for c, (_, ds, us) in enumerate(clashes):
-        out += [f"xdel({i},{c})." for i in ds]
-        out += [f"xuse({i},{c})." for i in us]
+        out += _clash_facts("xdel", c, ds, classes, class_of)
+        out += _clash_facts("xuse", c, us, classes, class_of)
     out += [f"init({num[f]})." for f in task.init if f in num]
     out += [f"goal({num[f]})." for f in task.goal if f in num]
     out += [f"mutex({num[p]},{num[q]})." for p, q in prepared.mutexes]
     for g, group in enumerate(prepared.groups):
+        out += [f"in({g},{num[f]})." for f in group.facts if f in num]
         if group.exactly_one:
             out.append(f"eo({g}).")
-            out += [f"member({g},{num[f]})." for f in group.facts if f in num]
-    return "\n".join(out)
+    return Encoding("\n".join(out), classes)
+
+
+def _clash_facts(
+    name: str, clash: int, actions: list[int], classes: Sequence[ActionClass], class_of: dict
+) -> list[str]:
+    """Name a whole class where all its members take part (`xdel`/`xuse` on `occ`), and the
+    single members otherwise (`xdelm`/`xusem` on `sel`)."""
+    chosen = set(actions)
+    out = []
+    for k in sorted({class_of[i] for i in actions}):
+        members = classes[k].members
+        if all(i in chosen for i in members):
+            out.append(f"{name}({k},{clash}).")
+        else:
+            out += [f"{name}m({i},{clash})." for i in members if i in chosen]
+    return out
 
 
 class StepSolver:
@@ -192,7 +300,9 @@ class StepSolver:
         self.actions = prepared.task.actions
         self.sequential = sequential
         self.ctl = clingo.Control([*options, "--warn=none"])
-        self.ctl.add("base", [], encode(prepared, sequential))
+        encoding = encode(prepared, sequential)
+        self.classes = encoding.classes
+        self.ctl.add("base", [], encoding.facts)
         self.ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
         self.ctl.ground([("base", []), ("check", [clingo.Number(0)])])
         self.ctl.assign_external(_external("query", 0), None)
@@ -243,11 +353,16 @@ class StepSolver:
         return self.solve(horizon, deadline)
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
+        """Read the plan off a model: a class of one action by `occ`, of several by `sel`."""
         steps: Steps = [[] for _ in range(horizon)]
         for s in symbols:
-            a, t = (x.number for x in s.arguments)
-            if t <= horizon:
-                steps[t - 1].append(self.actions[a])
+            n, t = (x.number for x in s.arguments)
+            if t > horizon:
+                continue
+            if s.name == "sel":
+                steps[t - 1].append(self.actions[n])
+            elif len(self.classes[n].members) == 1:
+                steps[t - 1].append(self.actions[self.classes[n].members[0]])
         return [sorted(s, key=lambda a: (a.hands, a.name, a.args)) for s in steps if s]
 
 

@@ -1,48 +1,59 @@
 % Step encoding of a grounded STRIPS task for clingo's multi-shot solving: the rules of
 % llmmap.execute.executor, one step at a time.  The facts come from llmmap.plan.optimal:
-%   action(A)  uses(A,H)  pre(A,F)  add(A,F)  del(A,F)  init(F)  goal(F)
-%   xdel(A,C)  xuse(B,C)   A deletes a fact that B needs or adds (clash group C)
+%   class(K)  uses(K,H)  pre(K,F)  add(K,F)  del(K,F)  init(F)  goal(F)
+%   clears(K,G)  mem(K,A)  mpre(A,F)   a class of actions A that differ only in the fact they
+%                                      consume from group G: the one that applies empties G
+%   xdel(K,C) xdelm(A,C)  xuse(K,C) xusem(A,C)   a class, or one action of one, deletes a
+%                                      fact that another needs or adds (clash group C)
+%   in(G,F)   F is in group G: at most one fact of it holds;  eo(G)  exactly one
 %   mutex(F,G)    F and G never hold together (redundant)
-%   eo(G)  member(G,F)   exactly one fact of group G holds (redundant)
 % Facts are fluents only: static preconditions hold throughout and are left out.
 
 #program base.
 holds(F,0) :- init(F).
 hand(H) :- uses(_,H).
 #show occ/2.
+#show sel/2.
 
 #program step(t).
-% Only actions whose preconditions may hold are grounded, so early steps stay small.
-{ occ(A,t) } :- action(A), holds(F,t-1) : pre(A,F).
+% Only classes whose preconditions may hold are grounded, so early steps stay small.
+{ occ(K,t) } :- class(K), holds(F,t-1) : pre(K,F).
+% A class of several actions is one of them: the one whose consumed facts hold.
+sel(A,t) :- occ(K,t), mem(K,A), holds(F,t-1) : mpre(A,F).
+:- occ(K,t), mem(K,_), not sel(A,t) : mem(K,A).
 
 % Effects: delete then add; an added fact stays, an untouched fact persists.
-gone(F,t) :- occ(A,t), del(A,F).
-holds(F,t) :- occ(A,t), add(A,F).
+gone(F,t) :- occ(K,t), del(K,F).
+cleared(G,t) :- occ(K,t), clears(K,G).
+gone(F,t) :- cleared(G,t), in(G,F).
+holds(F,t) :- occ(K,t), add(K,F).
 holds(F,t) :- holds(F,t-1), not gone(F,t).
 
 % A hand does at most one action per step; a joint skill uses both hands.
-:- hand(H), 2 { occ(A,t) : uses(A,H) }.
+:- hand(H), 2 { occ(K,t) : uses(K,H) }.
 
 % No action deletes what another of the step needs or adds.  Only pairs that may meet are
 % listed: actions that share a hand never do, nor do actions with mutex preconditions.
-clash(C,t) :- occ(B,t), xuse(B,C).
-:- occ(A,t), xdel(A,C), clash(C,t).
+clash(C,t) :- occ(K,t), xuse(K,C).
+clash(C,t) :- sel(A,t), xusem(A,C).
+:- occ(K,t), xdel(K,C), clash(C,t).
+:- sel(A,t), xdelm(A,C), clash(C,t).
 
 % Invariants, true in every reachable state: they only prune the search.  Binary clauses
 % propagate better than one at-most-one aggregate per group.
 :- mutex(F,G), holds(F,t), holds(G,t).
-:- eo(G), { holds(F,t) : member(G,F) } 0.
+:- eo(G), { holds(F,t) : in(G,F) } 0.
 
 % Steps past the horizon asked for stay empty.
 #external idle(t).
 :- idle(t), occ(_,t).
 
 #program sequential(t).
-:- 2 { occ(A,t) : action(A) }.
+:- 2 { occ(K,t) : class(K) }.
 
 #program check(t).
 #external query(t).
 :- query(t), goal(F), not holds(F,t).
 
 #program fewest(h).
-#minimize { 1,A,T : occ(A,T), T <= h }.
+#minimize { 1,K,T : occ(K,T), T <= h }.
