@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import gc
 from collections import defaultdict, deque
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence, Set
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cached_property, lru_cache, partial
+from itertools import product
+from operator import itemgetter
 
 from llmmap.errors import PddlError
 from llmmap.pddl.model import ActionSchema, Atom, Domain, Problem
@@ -42,11 +47,13 @@ class GroundTask:
     goal: frozenset[Atom]
     hands: tuple[str, ...]
 
-    @property
+    @cached_property
     def facts(self) -> frozenset[Atom]:
-        out = set(self.init) | set(self.goal)
+        """Every fact the task mentions; cached, as pruning and h^2 both ask for it."""
+        out = set(self.init)
+        out.update(self.goal)
         for a in self.actions:
-            out |= a.pre | a.add | a.delete
+            out.update(a.pre, a.add, a.delete)
         return frozenset(out)
 
 
@@ -115,83 +122,176 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
     the facts reached before it, so no binding is searched for twice."""
     objects = problem.all_objects(domain)
     schemas = [_CompiledSchema.of(domain, objects, s) for s in domain.actions.values()]
-    triggers: dict[str, list[tuple[_CompiledSchema, int]]] = defaultdict(list)
-    for schema in schemas:
-        for k, atom in enumerate(schema.pre):
-            triggers[atom.predicate].append((schema, k))
     index = _FactIndex()
+    triggers: dict[str, list[tuple[_CompiledSchema, _Trigger]]] = defaultdict(list)
+    for schema in schemas:
+        for trigger in schema.triggers(index):
+            triggers[trigger.predicate].append((schema, trigger))
     reached: set[Atom] = set(problem.init)
     queue = deque(reached)
+    intern = _Pool({f: f for f in (*problem.init, *problem.goal)}).__getitem__
     actions: dict[tuple[str, tuple[str, ...]], GroundAction] = {}
-    seen: set[tuple[str, tuple[str, ...]]] = set()
 
-    def fire(schema: _CompiledSchema, values: tuple[str, ...]) -> None:
-        key = (schema.name, values)
-        if key in seen:
+    def fire(schema: _CompiledSchema, row: list) -> None:
+        key = (schema.name, tuple(row[: schema.arity]))
+        if key in actions:
             return
-        seen.add(key)
-        action = schema.instantiate(values)
-        # An action that changes nothing (a move from a point to itself) is never needed.
-        if action.delete or not action.add <= action.pre:
-            actions[key] = action
-            for f in action.add - reached:
-                reached.add(f)
-                queue.append(f)
+        action = actions[key] = schema.instantiate(row, intern)
+        for f in action.add - reached:
+            reached.add(f)
+            queue.append(f)
 
-    for schema in schemas:
-        if not schema.pre:
-            for values in schema.join([None] * len(schema.params), index, ()):
-                fire(schema, values)
-    while queue:
-        fact = queue.popleft()
-        index.add(fact)
-        for schema, k in triggers.get(fact.predicate, ()):
-            start = schema.bind(schema.pre[k], fact, [None] * len(schema.params))
-            if start is not None:
-                rest = schema.pre[:k] + schema.pre[k + 1 :]
-                for values in schema.join(start, index, rest):
-                    fire(schema, values)
+    with _gc_paused():
+        for schema in schemas:
+            if not schema.pre:
+                schema.join(schema.start_plan(index), 0, list(schema.row), fire)
+        while queue:
+            fact = queue.popleft()
+            index.add(fact)
+            for schema, trigger in triggers.get(fact.predicate, ()):
+                row = schema.bind(trigger, fact)
+                if row is not None:
+                    schema.join(trigger.plan, 0, row, fire)
+    # An action that changes nothing (a move from a point to itself) is never needed.
+    kept = (a for a in actions.values() if a.delete or not a.add <= a.pre)
     hands = tuple(sorted(o for o, t in objects.items() if domain.is_subtype(t, AGENT_TYPE)))
-    ordered = tuple(sorted(actions.values(), key=lambda a: (a.name, a.args)))
+    ordered = tuple(sorted(kept, key=lambda a: (a.name, a.args)))
     return GroundTask(ordered, frozenset(problem.init), frozenset(problem.goal), hands)
 
 
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector: grounding makes many objects and no cycles, so its
+    passes over them would find nothing."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+# Atom(...) runs NamedTuple's __new__ in Python; this makes the same tuple in C.
+_atom = partial(tuple.__new__, Atom)
+
+# Takes some items of a row, or of a fact's arguments, as a dictionary key.
+_Picker = Callable[[Sequence[str]], object]
+
+
+def _picker(indices: Sequence[int]) -> _Picker:
+    """Return a function taking the items at the indices: one item, a tuple, or () for none.
+    Both sides of a lookup use pickers of the same length, so their keys agree."""
+    return itemgetter(*indices) if indices else _nothing
+
+
+def _nothing(_: Sequence[str]) -> tuple[()]:
+    return ()
+
+
+def _tuple_picker(indices: Sequence[int]) -> Callable[[Sequence[str]], tuple[str, ...]]:
+    """Return a function taking the items at the indices as a tuple, even for one item."""
+    if len(indices) == 1:
+        i = indices[0]
+        return lambda row: (row[i],)
+    return _picker(indices)  # type: ignore[return-value]
+
+
+_Table = dict[object, list[tuple[str, ...]]]
+
+
 class _FactIndex:
-    """Reached facts by predicate, and by predicate, argument position and value."""
+    """Reached facts' arguments by predicate and their values at some positions: one table
+    for each lookup the join plans make."""
 
     def __init__(self) -> None:
-        self.by_predicate: dict[str, list[Atom]] = defaultdict(list)
-        self.by_argument: dict[tuple[str, int, str], list[Atom]] = defaultdict(list)
+        self._tables: dict[tuple[str, int, tuple[int, ...]], _Table] = {}
+        self._by_shape: dict[tuple[str, int], list[tuple[_Picker, _Table]]] = defaultdict(list)
+
+    def table(self, predicate: str, arity: int, positions: tuple[int, ...]) -> _Table:
+        """Return the table of the facts by their values at the positions, filled from now."""
+        key = (predicate, arity, positions)
+        if key not in self._tables:
+            self._tables[key] = {}
+            self._by_shape[predicate, arity].append((_picker(positions), self._tables[key]))
+        return self._tables[key]
 
     def add(self, fact: Atom) -> None:
-        self.by_predicate[fact.predicate].append(fact)
-        for i, value in enumerate(fact.args):
-            self.by_argument[fact.predicate, i, value].append(fact)
-
-    def candidates(self, predicate: str, bound: list[tuple[int, str]]) -> list[Atom]:
-        """Return the facts of the predicate that may agree with the bound arguments: those of
-        the most selective one."""
-        if not bound:
-            return self.by_predicate.get(predicate, [])
-        return min(
-            (self.by_argument.get((predicate, i, v), []) for i, v in bound),
-            key=len,
-        )
-
-
-# A schema argument: a parameter's position, or a constant's name.
-_Slot = int | str
+        args = fact.args
+        for pick, table in self._by_shape.get((fact.predicate, len(args)), ()):
+            key = pick(args)
+            if key in table:
+                table[key].append(args)
+            else:
+                table[key] = [args]
 
 
 @dataclass(frozen=True)
 class _Template:
-    predicate: str
-    slots: tuple[_Slot, ...]
+    """A schema atom over row slots: the row holds the parameters' values by position, then
+    the constants the schema names."""
 
-    def atom(self, values: tuple[str, ...]) -> Atom:
-        return Atom(
-            self.predicate, tuple(v if isinstance(v, str) else values[v] for v in self.slots)
-        )
+    predicate: str
+    slots: tuple[int, ...]
+    args: Callable[[Sequence[str]], tuple[str, ...]]  # the atom's arguments from a full row
+
+    @classmethod
+    def of(cls, predicate: str, slots: tuple[int, ...]) -> _Template:
+        return cls(predicate, slots, _tuple_picker(slots))
+
+
+@dataclass(frozen=True)
+class _Match:
+    """How a fact's arguments extend a row; each pair is (argument position, row slot)."""
+
+    new: tuple[tuple[int, int], ...]  # slots the fact binds, each checked against its type
+    checks: tuple[tuple[int, int], ...]  # slots bound before, which the fact must agree with
+
+    @classmethod
+    def of(cls, slots: tuple[int, ...], bound: Set[int], looked_up: bool) -> _Match:
+        """Match an atom over the slots into a row with the bound slots; when the fact was
+        looked up by their values, they agree already."""
+        new: list[tuple[int, int]] = []
+        checks: list[tuple[int, int]] = []
+        for pos, slot in enumerate(slots):
+            if slot in bound:
+                if not looked_up:
+                    checks.append((pos, slot))
+            elif any(s == slot for _, s in new):
+                checks.append((pos, slot))
+            else:
+                new.append((pos, slot))
+        return cls(tuple(new), tuple(checks))
+
+    def extend(self, args: tuple[str, ...], row: list, allowed: tuple[frozenset[str], ...]) -> bool:
+        """Write the fact's values into the row; return whether the fact fits it."""
+        for pos, slot in self.new:
+            value = args[pos]
+            if value not in allowed[slot]:
+                return False
+            row[slot] = value
+        # Most atoms repeat no slot: skip making the generator then.
+        return not self.checks or all(args[pos] == row[slot] for pos, slot in self.checks)
+
+
+@dataclass(frozen=True)
+class _Step:
+    """One precondition of a join: its facts looked up by the slots bound before it, so only
+    the slots it binds are left to check."""
+
+    key: _Picker  # the row's values at those slots
+    table: _Table  # facts' arguments by their values at the same argument positions
+    match: _Match
+
+
+@dataclass(frozen=True)
+class _Trigger:
+    """A precondition a newly reached fact may match, and the plan joining the others."""
+
+    predicate: str
+    arity: int
+    match: _Match
+    plan: tuple[_Step, ...]
 
 
 @dataclass(frozen=True)
@@ -199,8 +299,10 @@ class _CompiledSchema:
     """An action schema with parameters by position, for joining and instantiating fast."""
 
     name: str
-    params: tuple[str, ...]
-    allowed: tuple[frozenset[str], ...]  # the objects each parameter's type admits
+    arity: int
+    row: tuple[str | None, ...]  # unbound: None for each parameter, then the constants
+    allowed: tuple[frozenset[str], ...]  # per slot, the objects it admits
+    free: tuple[tuple[int, tuple[str, ...]], ...]  # parameters in no precondition, and objects
     pre: tuple[_Template, ...]
     add: tuple[_Template, ...]
     delete: tuple[_Template, ...]
@@ -211,93 +313,137 @@ class _CompiledSchema:
     def of(
         cls, domain: Domain, objects: Mapping[str, str], schema: ActionSchema
     ) -> _CompiledSchema:
-        position = {p.name: i for i, p in enumerate(schema.params)}
+        atoms = (*schema.precondition, *schema.add, *schema.delete)
+        constants = tuple(dict.fromkeys(t for a in atoms for t in a.args if not t.startswith("?")))
+        slot = {p.name: i for i, p in enumerate(schema.params)}
+        slot.update((c, len(schema.params) + i) for i, c in enumerate(constants))
 
         def compile_atoms(atoms: tuple[Atom, ...]) -> tuple[_Template, ...]:
-            return tuple(
-                _Template(a.predicate, tuple(position.get(t, t) for t in a.args)) for a in atoms
-            )
+            return tuple(_Template.of(a.predicate, tuple(slot[t] for t in a.args)) for a in atoms)
 
-        slots = _HandSlots.of(domain, objects, schema)
+        allowed = tuple(
+            frozenset(o for o, t in objects.items() if domain.is_subtype(t, p.type))
+            for p in schema.params
+        )
+        pre = compile_atoms(schema.precondition)
+        in_pre = {s for t in pre for s in t.slots}
+        hands = _HandSlots.of(domain, objects, schema)
         return cls(
             name=schema.name,
-            params=tuple(position),
-            allowed=tuple(
-                frozenset(o for o, t in objects.items() if domain.is_subtype(t, p.type))
-                for p in schema.params
+            arity=len(schema.params),
+            row=(None,) * len(schema.params) + constants,
+            allowed=allowed + tuple(frozenset({c}) for c in constants),
+            free=tuple(
+                (i, tuple(sorted(allowed[i]))) for i in range(len(allowed)) if i not in in_pre
             ),
-            pre=compile_atoms(schema.precondition),
+            pre=pre,
             add=compile_atoms(schema.add),
             delete=compile_atoms(schema.delete),
-            hand_params=tuple(position[p] for p in slots.params),
-            hand_constants=slots.constants,
+            hand_params=tuple(slot[p] for p in hands.params),
+            hand_constants=hands.constants,
         )
 
-    def bind(
-        self, template: _Template, fact: Atom, values: list[str | None]
-    ) -> list[str | None] | None:
-        """Return the values extended so that the template matches the fact, or None."""
-        if len(fact.args) != len(template.slots):
-            return None
-        out = values
-        for slot, value in zip(template.slots, fact.args, strict=True):
-            if isinstance(slot, str):
-                if slot != value:
-                    return None
-            elif out[slot] is None:
-                if value not in self.allowed[slot]:
-                    return None
-                if out is values:
-                    out = list(values)
-                out[slot] = value
-            elif out[slot] != value:
-                return None
+    def triggers(self, index: _FactIndex) -> list[_Trigger]:
+        """Return, for each precondition, how a fact matching it starts a join."""
+        constants = frozenset(range(self.arity, len(self.row)))
+        out = []
+        for k, t in enumerate(self.pre):
+            match = _Match.of(t.slots, constants, looked_up=False)
+            out.append(_Trigger(t.predicate, len(t.slots), match, self._plan(k, index)))
         return out
 
-    def join(
-        self, values: list[str | None], index: _FactIndex, remaining: tuple[_Template, ...]
-    ) -> Iterator[tuple[str, ...]]:
-        """Yield every completion of the values that meets the remaining preconditions."""
-        if not remaining:
-            yield from self._complete(values, 0)
+    def start_plan(self, index: _FactIndex) -> tuple[_Step, ...]:
+        """Return the plan joining every precondition into an unbound row."""
+        return self._plan(None, index)
+
+    def _plan(self, first: int | None, index: _FactIndex) -> tuple[_Step, ...]:
+        """Return the plan joining the preconditions but the first into a row that has it."""
+        constants = frozenset(range(self.arity, len(self.row)))
+        order = _join_order(tuple(t.slots for t in self.pre), first, constants)
+        plan = []
+        for k, positions, key, match in order:
+            t = self.pre[k]
+            plan.append(_Step(key, index.table(t.predicate, len(t.slots), positions), match))
+        return tuple(plan)
+
+    def bind(self, trigger: _Trigger, fact: Atom) -> list | None:
+        """Return a row with the trigger's slots bound to the fact, or None if it does not fit."""
+        if len(fact.args) != trigger.arity:
+            return None
+        row = list(self.row)
+        return row if trigger.match.extend(fact.args, row, self.allowed) else None
+
+    def join(self, plan: tuple[_Step, ...], depth: int, row: list, emit: _Emit) -> None:
+        """Emit every completion of the row that meets the plan's preconditions from the depth
+        on.  The row is written in place: a slot bound at some depth is only read deeper."""
+        if depth == len(plan):
+            self._complete(row, emit)
             return
-        # Join the atom with the most bound arguments first: it prunes the most.
-        best = max(
-            range(len(remaining)),
-            key=lambda k: sum(
-                isinstance(s, str) or values[s] is not None for s in remaining[k].slots
-            ),
-        )
-        template = remaining[best]
-        rest = remaining[:best] + remaining[best + 1 :]
-        bound = [
-            (i, s if isinstance(s, str) else values[s])
-            for i, s in enumerate(template.slots)
-            if isinstance(s, str) or values[s] is not None
-        ]
-        for fact in index.candidates(template.predicate, bound):
-            extended = self.bind(template, fact, values)
-            if extended is not None:
-                yield from self.join(extended, index, rest)
+        step = plan[depth]
+        match, allowed = step.match, self.allowed
+        for args in step.table.get(step.key(row), ()):
+            if match.extend(args, row, allowed):
+                self.join(plan, depth + 1, row, emit)
 
-    def _complete(self, values: list[str | None], start: int) -> Iterator[tuple[str, ...]]:
+    def _complete(self, row: list, emit: _Emit) -> None:
         """Bind the parameters no precondition mentions to every object of their type."""
-        for i in range(start, len(values)):
-            if values[i] is None:
-                for value in sorted(self.allowed[i]):
-                    values2 = list(values)
-                    values2[i] = value
-                    yield from self._complete(values2, i + 1)
-                return
-        yield tuple(values)  # type: ignore[arg-type]
+        if not self.free:
+            emit(self, row)
+            return
+        slots = [i for i, _ in self.free]
+        for values in product(*(objs for _, objs in self.free)):
+            for i, value in zip(slots, values, strict=True):
+                row[i] = value
+            emit(self, row)
 
-    def instantiate(self, values: tuple[str, ...]) -> GroundAction:
-        pre = frozenset(t.atom(values) for t in self.pre)
-        add = frozenset(t.atom(values) for t in self.add)
-        delete = frozenset(t.atom(values) for t in self.delete) - add
-        hands = tuple(sorted({values[i] for i in self.hand_params} | self.hand_constants))
-        return GroundAction(self.name, values, hands, pre, add, delete)
+    def instantiate(self, row: Sequence[str], intern: _Intern) -> GroundAction:
+        """Return the action of a full row: the parameters' values, then the constants."""
+        pre = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.pre])
+        add = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.add])
+        delete = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.delete]) - add
+        hands = tuple(sorted({row[i] for i in self.hand_params} | self.hand_constants))
+        return GroundAction(self.name, tuple(row[: self.arity]), hands, pre, add, delete)
 
 
-def _bound_count(template: _Template, values: list[str | None]) -> int:
-    return sum(isinstance(s, str) or values[s] is not None for s in template.slots)
+# Returns the one atom kept for all that are equal to the one given.
+_Intern = Callable[[Atom], Atom]
+
+
+class _Pool(dict[Atom, Atom]):
+    """One object per fact: the planner looks facts up in dictionaries many times over, and a
+    key that is the very object stored compares equal at once.  Looking an atom up keeps it
+    if no equal one is kept yet."""
+
+    def __missing__(self, atom: Atom) -> Atom:
+        self[atom] = atom
+        return atom
+
+
+@lru_cache(maxsize=1024)
+def _join_order(
+    pre: tuple[tuple[int, ...], ...], first: int | None, constants: frozenset[int]
+) -> tuple[tuple[int, tuple[int, ...], _Picker, _Match], ...]:
+    """Order the preconditions, given by their slots, for joining into a row where the
+    constants' slots and those of the first precondition are bound: each time the one with
+    the most bound slots, as it prunes the most.  Which slots are bound depends only on the
+    order, so it is fixed before any fact is seen, and the same for every problem.
+
+    Return for each step the precondition's number, its argument positions bound before it,
+    the picker of their slots from a row, and how a fact looked up by them matches."""
+    bound = set(constants)
+    if first is not None:
+        bound.update(pre[first])
+    todo = [k for k in range(len(pre)) if k != first]
+    out = []
+    while todo:
+        k = todo.pop(max(range(len(todo)), key=lambda j: len(bound.intersection(pre[todo[j]]))))
+        known = [(pos, s) for pos, s in enumerate(pre[k]) if s in bound]
+        positions = tuple(pos for pos, _ in known)
+        match = _Match.of(pre[k], bound, looked_up=True)
+        out.append((k, positions, _picker([s for _, s in known]), match))
+        bound.update(pre[k])
+    return tuple(out)
+
+
+# Called with a schema and a full row for each binding a join finds.
+_Emit = Callable[[_CompiledSchema, list], None]

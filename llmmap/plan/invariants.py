@@ -228,15 +228,12 @@ def fact_groups(domain: Domain, task: GroundTask) -> tuple[FactGroup, ...]:
     Only schemas with a ground action in the task are checked: the others can never fire."""
     used = {a.name for a in task.actions}
     schemas = [s for name, s in domain.actions.items() if name in used]
-    facts = task.facts
+    by_predicate: dict[tuple[str, int], list[Atom]] = defaultdict(list)
+    for f in task.facts:
+        by_predicate[f.predicate, len(f.args)].append(f)
     groups: dict[frozenset[Atom], bool] = {}
     for inv, exact in synthesise(schemas, task.init):
-        members: dict[tuple[str, ...], set[Atom]] = defaultdict(set)
-        for f in facts:
-            key = inv.key(f)
-            if key is not None:
-                members[key].add(f)
-        for group in members.values():
+        for group in _members(inv, by_predicate):
             if len(group) > 1:
                 g = frozenset(group)
                 eo = exact and len(g & task.init) == 1
@@ -250,31 +247,48 @@ def fact_groups(domain: Domain, task: GroundTask) -> tuple[FactGroup, ...]:
     return tuple(FactGroup(g, maximal[g]) for g in sorted(maximal, key=sorted))
 
 
+def _members(
+    inv: Invariant, by_predicate: dict[tuple[str, int], list[Atom]]
+) -> Iterable[list[Atom]]:
+    """Return the facts of each group of the invariant: only the facts of its predicates are
+    looked at, each keyed as Invariant.key does."""
+    members: dict[tuple[str, ...], list[Atom]] = defaultdict(list)
+    for predicate, order in inv.parts:
+        where = [order.index(j) for j in range(inv.arity)]
+        for f in by_predicate.get((predicate, len(order)), ()):
+            members[tuple([f.args[i] for i in where])].append(f)
+    return members.values()
+
+
 def prune(domain: Domain, task: GroundTask) -> tuple[GroundTask, tuple[FactGroup, ...]]:
     """Drop actions that no reachable state allows, until no more go; return the task and its
     groups.
 
     An action whose precondition holds two facts of one group never fires; without it some
     facts may become unreachable, some schemas unused, and more candidates invariant."""
+    reachable = False  # whether every action is known to be reachable in the delete relaxation
     while True:
         groups = fact_groups(domain, task)
-        member_of: dict[Atom, list[int]] = defaultdict(list)
+        member_of: dict[Atom, int] = defaultdict(int)  # a fact's groups, as a bitmask
         for i, g in enumerate(groups):
             for f in g.facts:
-                member_of[f].append(i)
+                member_of[f] |= 1 << i
         alive = [a for a in task.actions if not _two_in_a_group(a, member_of)]
+        if reachable and len(alive) == len(task.actions):
+            return task, groups  # nothing dropped: the relaxation would keep every action
         layers = relaxed_layers(alive, task.init)
         kept = tuple(a for i, a in enumerate(alive) if i in layers.action_layer)
         if len(kept) == len(task.actions):
             return task, groups
         task = GroundTask(kept, task.init, task.goal, task.hands)
+        reachable = True
 
 
-def _two_in_a_group(action: GroundAction, member_of: dict[Atom, list[int]]) -> bool:
-    seen: set[int] = set()
+def _two_in_a_group(action: GroundAction, member_of: dict[Atom, int]) -> bool:
+    seen = 0
     for f in action.pre:
-        for g in member_of.get(f, ()):
-            if g in seen:
-                return True
-            seen.add(g)
+        groups = member_of.get(f, 0)
+        if seen & groups:
+            return True
+        seen |= groups
     return False

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
+from functools import reduce
+from operator import and_, or_
 
 from llmmap.pddl.grounding import GroundTask
 from llmmap.pddl.model import Atom
@@ -31,10 +33,11 @@ class PairReach:
     def consistent(self, atoms: Iterable[Atom]) -> bool:
         """Return whether every fact and every pair of the atoms is reached."""
         ids = [self.index.get(a) for a in atoms]
-        if any(i is None for i in ids):
+        if None in ids:
             return False
-        mask = _mask(i for i in ids if i is not None)
-        return all(self.partners[i] & mask == mask for i in ids if i is not None)
+        mask = _mask(ids)  # type: ignore[arg-type]
+        # Every fact's partners hold the mask when all their intersection does.
+        return reduce(and_, map(self.partners.__getitem__, ids), -1) & mask == mask
 
     def mask(self, atoms: Iterable[Atom]) -> int:
         return _mask(self.index[a] for a in atoms)
@@ -59,26 +62,23 @@ class PairReach:
 
 
 def _mask(ids: Iterable[int]) -> int:
-    out = 0
-    for i in ids:
-        out |= 1 << i
-    return out
+    return reduce(or_, map((1).__lshift__, ids), 0)  # 1 << i for each id, or-ed, in C
 
 
 def pair_reach(task: GroundTask) -> PairReach:
     """Run h^2 from the initial state to its fixpoint."""
     facts = tuple(sorted(task.facts))
     index = {f: i for i, f in enumerate(facts)}
-    ops = [
-        (
-            _mask(index[f] for f in a.pre),
-            [index[f] for f in a.pre],
-            [index[f] for f in a.add],
-            _mask(index[f] for f in a.add),
-            _mask(index[f] for f in a.delete),
-        )
-        for a in task.actions
-    ]
+    bit = {f: 1 << i for i, f in enumerate(facts)}
+
+    def ids(atoms: frozenset[Atom]) -> list[int]:
+        return list(map(index.__getitem__, atoms))
+
+    def mask(atoms: frozenset[Atom]) -> int:
+        # The atoms of a set have distinct bits, so their sum is their union.
+        return sum(map(bit.__getitem__, atoms))
+
+    ops = [(mask(a.pre), ids(a.pre), ids(a.add), mask(a.add), mask(a.delete)) for a in task.actions]
     init = _mask(index[f] for f in task.init)
     partners = [init if init >> i & 1 else 0 for i in range(len(facts))]
     reached = init
