@@ -36,9 +36,11 @@ Steps = list[list[GroundAction]]
 # A horizon gets this share of the time limit before a longer horizon is tried for any plan.
 PROBE_SHARE = 0.1
 PROBE_MIN_S = 0.25
-# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S.
-FEWEST_SHARE = 1.0
+# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S; of
+# that, branch-and-bound gets at most IMPROVE_S to find a good plan fast.
+FEWEST_SHARE = 0.5
 FEWEST_MIN_S = 0.5
+IMPROVE_S = 0.25
 
 
 class Outcome(Enum):
@@ -346,11 +348,23 @@ class StepSolver:
 
     def fewest_actions(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
         """Return the plan of `horizon` steps with the fewest actions, SAT when that is proven,
-        or UNKNOWN and the best plan found before the deadline."""
+        or UNKNOWN and the best plan found before the deadline.
+
+        Branch-and-bound finds fewer actions fast but rarely proves it; core-guided search
+        (`usc`) proves it, often in a tenth of a second, but shows no plan until then."""
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
-        return self.solve(horizon, deadline)
+        solver = self.ctl.configuration.solver
+        solver.opt_strategy = "bb,hier"
+        improve_until = min(deadline, time.monotonic() + IMPROVE_S)
+        outcome, improved = self.solve(horizon, improve_until)
+        if outcome is Outcome.UNKNOWN and time.monotonic() < deadline:
+            solver.opt_strategy = "usc"
+            outcome, proven = self.solve(horizon, deadline)
+            if outcome is Outcome.SAT:
+                return outcome, proven
+        return outcome, improved
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
         """Read the plan off a model: a class of one action by `occ`, of several by `sel`."""
@@ -405,7 +419,7 @@ class StepPlanner:
         max_horizon: int | None = None,
         fewest_share: float = FEWEST_SHARE,
     ) -> None:
-        self.options = [f"--configuration={configuration}", "--opt-strategy=usc"]
+        self.options = [f"--configuration={configuration}"]
         self.max_horizon = max_horizon
         self.fewest_share = fewest_share
 
