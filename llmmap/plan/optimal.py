@@ -24,6 +24,7 @@ import clingo
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
 from llmmap.pddl.grounding import GroundAction, GroundTask, ground
 from llmmap.pddl.model import Atom, Domain, Problem
+from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.invariants import FactGroup, prune
 from llmmap.plan.landmarks import busiest_hand, fewest_actions, landmarks
 from llmmap.plan.model import ParallelPlan, PlanStats
@@ -36,11 +37,15 @@ Steps = list[list[GroundAction]]
 # A horizon gets this share of the time limit before a longer horizon is tried for any plan.
 PROBE_SHARE = 0.1
 PROBE_MIN_S = 0.25
-# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S; of
-# that, branch-and-bound gets at most IMPROVE_S to find a good plan fast.
+# Steps grounded in the first call beyond the relaxed layer where every fact is reached.
+FIRST_STEPS_AHEAD = 8
+# The search itself stops this share of the time limit (at most HARD_MARGIN_S) before the
+# hard deadline at which its process is killed, so that it can still return its best plan.
+SOFT_SHARE = 0.1
+HARD_MARGIN_S = 1.0
+# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S.
 FEWEST_SHARE = 0.5
 FEWEST_MIN_S = 0.5
-IMPROVE_S = 0.25
 
 
 class Outcome(Enum):
@@ -61,6 +66,7 @@ class Prepared:
     fewest_actions: int  # a lower bound on the actions, so on the steps of a sequential plan
     cap: int
     cap_proven: bool  # whether no plan can be longer than the cap (a count of states)
+    saturation: int  # the relaxed layer by which every fact is reached
 
 
 def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) -> Prepared:
@@ -87,7 +93,8 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
     for g in groups:
         pairs |= set(combinations(sorted(g.facts & fluents, reverse=True), 2))
     mutexes = tuple(sorted(pairs))
-    depth = relaxed_layers(task.actions, task.init).depth(task.goal)
+    layers = relaxed_layers(task.actions, task.init)
+    depth = layers.depth(task.goal)
     assert depth is not None, "h^2 reaches the goal, so the delete relaxation does"
     found = landmarks(task, reach)
     bound = max(depth, busiest_hand(task, found))
@@ -104,6 +111,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         actions,
         max(actions, states - 1) if proven else cap,
         proven,
+        max(layers.fact_layer.values(), default=0),
     )
 
 
@@ -350,21 +358,20 @@ class StepSolver:
         """Return the plan of `horizon` steps with the fewest actions, SAT when that is proven,
         or UNKNOWN and the best plan found before the deadline.
 
-        Branch-and-bound finds fewer actions fast but rarely proves it; core-guided search
-        (`usc`) proves it, often in a tenth of a second, but shows no plan until then."""
+        Core-guided search (`usc`) proves it, often within a tenth of a second, but shows no
+        plan until then; so it gets the first half of the time, and branch-and-bound, which
+        finds fewer actions fast but rarely proves it, the rest."""
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
         solver = self.ctl.configuration.solver
-        solver.opt_strategy = "bb,hier"
-        improve_until = min(deadline, time.monotonic() + IMPROVE_S)
-        outcome, improved = self.solve(horizon, improve_until)
+        solver.opt_strategy = "usc"
+        now = time.monotonic()
+        outcome, steps = self.solve(horizon, now + (deadline - now) / 2)
         if outcome is Outcome.UNKNOWN and time.monotonic() < deadline:
-            solver.opt_strategy = "usc"
-            outcome, proven = self.solve(horizon, deadline)
-            if outcome is Outcome.SAT:
-                return outcome, proven
-        return outcome, improved
+            solver.opt_strategy = "bb,hier"
+            outcome, steps = self.solve(horizon, deadline)
+        return outcome, steps
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
         """Read the plan off a model: a class of one action by `occ`, of several by `sel`."""
@@ -424,6 +431,19 @@ class StepPlanner:
         self.fewest_share = fewest_share
 
     def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
+        """Plan in a child process killed at the time limit: clingo's grounding cannot be
+        interrupted, and a fresh process keeps no state from earlier calls (which slowed
+        later calls by about 20 % in one long-running process)."""
+        start = time.monotonic()
+        soft = timeout - min(HARD_MARGIN_S, SOFT_SHARE * timeout)
+        plan = run_with_deadline(
+            self.solve_here, domain, problem, soft, timeout=timeout, label=self.name
+        )
+        stats = plan.stats.model_copy(update={"planner_s": time.monotonic() - start})
+        return plan.model_copy(update={"stats": stats})
+
+    def solve_here(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
+        """Plan in this process, stopping by the time limit as far as clingo allows."""
         start = time.monotonic()
         deadline = start + timeout
         prepared = prepare(domain, problem, self.max_horizon)
@@ -459,6 +479,11 @@ class StepPlanner:
     ) -> _Search:
         start = prepared.fewest_actions if self.sequential else prepared.lower_bound
         search = _Search(start)
+        # clingo grounds the first steps, while they still bring new atoms, several times
+        # faster in one call than one by one (0.17 s against 0.55 s for 11 steps of a
+        # StackBlock-5); FIRST_STEPS_AHEAD past the relaxed saturation cut the planner time
+        # on StackBlock-5 by 15 % in total, more by 2-3 % either way.
+        solver.grow(min(prepared.cap, max(start, prepared.saturation + FIRST_STEPS_AHEAD)))
         slice_s = max(PROBE_MIN_S, PROBE_SHARE * timeout)
         probe = start
         while not search.optimal and search.lower_bound <= prepared.cap:

@@ -172,6 +172,9 @@ def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
         def __init__(self, *args):
             pass
 
+        def grow(self, horizon):
+            pass
+
         def solve(self, horizon, until):
             if horizon >= len(steps):
                 return optimal.Outcome.SAT, steps
@@ -204,3 +207,14 @@ def test_the_clash_groups_cover_every_interfering_pair_that_may_meet(name):
                 continue
             if prepared.reach.consistent(a.pre | b.pre):
                 assert (i, j) in covered, (str(a), str(b))
+
+
+def test_a_solver_stuck_where_clingo_cannot_be_interrupted_is_killed_at_the_limit(monkeypatch):
+    def hangs(*args):
+        time.sleep(60)
+
+    monkeypatch.setattr(optimal, "prepare", hangs)
+    start = time.monotonic()
+    with pytest.raises(PlannerTimeout, match="1 s limit"):
+        OptimalPlanner().solve(bimanual_domain(), _problem("handover_two_blocks.pddl"), 1.0)
+    assert time.monotonic() - start < 2.0
