@@ -45,6 +45,7 @@ class Measurement(BaseModel):
     makespan: int | None = None
     actions: int | None = None
     optimal: bool = False
+    actions_minimal: bool = False
     lower_bound: int | None = None
 
 
@@ -70,6 +71,7 @@ def measure(task: Task, planner: str, timeout: float) -> Measurement:
         makespan=plan.makespan,
         actions=len(plan.actions),
         optimal=plan.stats.makespan_optimal,
+        actions_minimal=plan.stats.actions_minimal,
         lower_bound=plan.stats.makespan_lower_bound,
     )
 
@@ -82,8 +84,8 @@ def quantile(values: list[float], q: float) -> float:
 def summary_table(rows: list[Measurement], families: list[str], planners: list[str]) -> str:
     lines = [
         "| family | planner | solved | planner s median | p90 | makespan mean | actions mean "
-        "| proven optimal |",
-        "|---|---|---|---|---|---|---|---|",
+        "| makespan proven minimal | actions proven fewest |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for family in families:
         for planner in planners:
@@ -97,19 +99,25 @@ def summary_table(rows: list[Measurement], families: list[str], planners: list[s
             span = f"{statistics.mean(r.makespan for r in ok):.2f}" if ok else "–"
             acts = f"{statistics.mean(r.actions for r in ok):.1f}" if ok else "–"
             opt = sum(r.optimal for r in ok)
+            fewest = sum(r.actions_minimal for r in ok)
             lines.append(
                 f"| {family} | {planner} | {len(ok)}/{len(cell)} | {med} | {p90} | "
-                f"{span} | {acts} | {opt}/{len(cell)} |"
+                f"{span} | {acts} | {opt}/{len(cell)} | {fewest}/{len(cell)} |"
             )
     return "\n".join(lines)
 
 
-def comparison_table(rows: list[Measurement], families: list[str], others: list[str]) -> str:
-    """Per family: optimal against each other planner on the instances both solved."""
+def comparison_table(
+    rows: list[Measurement], families: list[str], others: list[str], timeout: float
+) -> str:
+    """Per family: optimal against each other planner on the instances both solved; where
+    only the optimal planner solved one, the other's time counts as the time limit in the
+    second ratio (a lower bound on the real one)."""
     lines = [
-        "| family | against | both solved | time ratio (median of per-instance) "
-        "| optimal makespan longer | shorter | PSRR % vs it |",
-        "|---|---|---|---|---|---|---|",
+        "| family | against | both solved | it failed | time ratio (median of per-instance) "
+        "| counting its failures as the limit | optimal makespan longer | shorter "
+        "| PSRR % vs it |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     by_key = {(r.family, r.seed, r.planner): r for r in rows}
     for family in families:
@@ -123,16 +131,27 @@ def comparison_table(rows: list[Measurement], families: list[str], others: list[
                 and by_key.get((family, r.seed, "optimal"))
                 and by_key[(family, r.seed, "optimal")].ok
             ]
+            failed = [
+                by_key[(family, r.seed, "optimal")]
+                for r in rows
+                if r.family == family
+                and r.planner == other
+                and not r.ok
+                and by_key.get((family, r.seed, "optimal"))
+                and by_key[(family, r.seed, "optimal")].ok
+            ]
             if not pairs:
                 continue
             ratios = [o.planner_s / m.planner_s for m, o in pairs if m.planner_s and o.planner_s]
+            bounded = ratios + [timeout / m.planner_s for m in failed if m.planner_s]
             longer = sum(m.makespan > o.makespan for m, o in pairs)
             shorter = sum(m.makespan < o.makespan for m, o in pairs)
             psrr = statistics.mean((o.makespan - m.makespan) / o.makespan * 100 for m, o in pairs)
             ratio = f"{statistics.median(ratios):.1f}x" if ratios else "–"
+            with_failures = f"{statistics.median(bounded):.1f}x" if bounded else "–"
             lines.append(
-                f"| {family} | {other} | {len(pairs)} | {ratio} | {longer} | {shorter} "
-                f"| {psrr:.1f} |"
+                f"| {family} | {other} | {len(pairs)} | {len(failed)} | {ratio} | "
+                f"{with_failures} | {longer} | {shorter} | {psrr:.1f} |"
             )
     return "\n".join(lines)
 
@@ -178,12 +197,14 @@ def main() -> int:
     planners = args.planners.split(",")
     families = args.families.split(",")
     rows: list[Measurement] = []
+    machine = f"{platform.machine()}, {platform.python_version()}, {_cores()} cores"
     for family in families:
         for seed in range(args.seeds):
             task = generate(family, seed)
             for planner in planners:
                 rows.append(measure(task, planner, args.timeout))
                 r = rows[-1]
+                save(args.out, machine, rows, [], [])
                 print(
                     f"{family} {seed} {planner}: ok={r.ok} makespan={r.makespan} "
                     f"planner_s={r.planner_s}",
@@ -196,6 +217,7 @@ def main() -> int:
             task = stackblock_task(seed, int(n))
             for planner in args.scaling_planners.split(","):
                 scaling.append(measure(task, planner, args.timeout))
+                save(args.out, machine, rows, scaling, [])
                 print(
                     f"scaling {n} {seed} {planner}: ok={scaling[-1].ok} "
                     f"planner_s={scaling[-1].planner_s}",
@@ -203,8 +225,6 @@ def main() -> int:
                     flush=True,
                 )
     process = cli_process_times(families, args.process_seeds) if args.process_seeds else []
-
-    machine = f"{platform.machine()}, {platform.python_version()}, {_cores()} cores"
     print(
         f"## Planners on the paper's instances (seeds 0–{args.seeds - 1}, {machine}, "
         f"timeout {args.timeout:g} s)\n"
@@ -213,7 +233,7 @@ def main() -> int:
     others = [p for p in planners if p != "optimal"]
     if "optimal" in planners and others:
         print("\n## The optimal planner against the others\n")
-        print(comparison_table(rows, families, others))
+        print(comparison_table(rows, families, others, args.timeout))
     if scaling:
         sizes = sorted({r.family for r in scaling}, key=lambda f: int(f.split("-")[1]))
         print("\n## Scaling: StackBlock in 2 piles\n")
@@ -223,19 +243,28 @@ def main() -> int:
             f"\nWhole `llmmap plan` process (default planner, {len(process)} runs): median "
             f"{statistics.median(process):.2f} s, p90 {quantile(process, 0.9):.2f} s"
         )
-    Path(args.out).write_text(
-        json.dumps(
-            {
-                "machine": machine,
-                "rows": [r.model_dump() for r in rows],
-                "scaling": [r.model_dump() for r in scaling],
-                "process_s": process,
-            },
-            indent=1,
-        )
-    )
+    save(args.out, machine, rows, scaling, process)
     print(f"\nwrote {args.out}", file=sys.stderr)
     return 0
+
+
+def save(
+    out: str,
+    machine: str,
+    rows: list[Measurement],
+    scaling: list[Measurement],
+    process: list[float],
+) -> None:
+    """Write every measurement so far: a long run that stops early keeps what it measured."""
+    data = {
+        "machine": machine,
+        "rows": [r.model_dump() for r in rows],
+        "scaling": [r.model_dump() for r in scaling],
+        "process_s": process,
+    }
+    tmp = Path(out + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    tmp.replace(out)
 
 
 def _cores() -> int:
