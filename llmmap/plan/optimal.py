@@ -261,6 +261,16 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
     hands = {h: i for i, h in enumerate(task.hands)}
     classes = action_classes(prepared)
     class_of = {i: k for k, c in enumerate(classes) for i in c.members}
+    clash_facts: list[str] = []
+    watched: set[int] = set()  # members that clash on their own, so the encoding names them
+    for c, (_, ds, us) in enumerate(() if sequential else _clashes(task, prepared.reach)):
+        for name, actions in (("xdel", ds), ("xuse", us)):
+            whole, lone = _clash_parts(actions, classes, class_of)
+            clash_facts += [f"{name}({k},{c})." for k in whole]
+            clash_facts += [f"{name}m({i},{c})." for i in lone]
+            watched.update(lone)
+    conjunctions: dict[frozenset[Atom], int] = {}
+    alternatives: dict[frozenset[int], int] = {}
     out: list[str] = []
     for k, c in enumerate(classes):
         out.append(f"class({k}).")
@@ -270,13 +280,18 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
         out += [f"del({k},{num[f]})." for f in c.delete]
         out += [f"clears({k},{g})." for g in c.clears]
         if len(c.members) > 1:
+            options = frozenset(conjunctions.setdefault(v, len(conjunctions)) for v in c.varying)
+            out.append(f"alt({k},{alternatives.setdefault(options, len(alternatives))}).")
             for i, varying in zip(c.members, c.varying, strict=True):
-                out.append(f"mem({k},{i}).")
-                out += [f"mpre({i},{num[f]})." for f in varying]
-    clashes = () if sequential else _clashes(task, prepared.reach)
-    for c, (_, ds, us) in enumerate(clashes):
-        out += _clash_facts("xdel", c, ds, classes, class_of)
-        out += _clash_facts("xuse", c, us, classes, class_of)
+                if i in watched:
+                    out.append(f"mem({k},{i}).")
+                    out += [f"mpre({i},{num[f]})." for f in varying]
+    for conjunction, j in conjunctions.items():
+        out.append(f"conj({j}).")
+        out += [f"cpre({j},{num[f]})." for f in conjunction]
+    for options, a in alternatives.items():
+        out += [f"opt({a},{j})." for j in sorted(options)]
+    out += clash_facts
     out += [f"init({num[f]})." for f in task.init if f in num]
     out += [f"goal({num[f]})." for f in task.goal if f in num]
     out += [f"mutex({num[p]},{num[q]})." for p, q in prepared.mutexes]
@@ -287,20 +302,21 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
     return Encoding("\n".join(out), classes)
 
 
-def _clash_facts(
-    name: str, clash: int, actions: list[int], classes: Sequence[ActionClass], class_of: dict
-) -> list[str]:
-    """Name a whole class where all its members take part (`xdel`/`xuse` on `occ`), and the
-    single members otherwise (`xdelm`/`xusem` on `sel`)."""
+def _clash_parts(
+    actions: list[int], classes: Sequence[ActionClass], class_of: dict[int, int]
+) -> tuple[list[int], list[int]]:
+    """Split the actions into the classes all of whose members are among them, and the other
+    actions: a clash names a whole class on `occ`, a lone member on `sel`."""
     chosen = set(actions)
-    out = []
+    whole: list[int] = []
+    lone: list[int] = []
     for k in sorted({class_of[i] for i in actions}):
         members = classes[k].members
         if all(i in chosen for i in members):
-            out.append(f"{name}({k},{clash}).")
+            whole.append(k)
         else:
-            out += [f"{name}m({i},{clash})." for i in members if i in chosen]
-    return out
+            lone += [i for i in members if i in chosen]
+    return whole, lone
 
 
 class StepSolver:
@@ -312,6 +328,7 @@ class StepSolver:
         self.ctl = clingo.Control([*options, "--warn=none"])
         encoding = encode(prepared, sequential)
         self.classes = encoding.classes
+        self.init = prepared.task.init
         self.ctl.add("base", [], encoding.facts)
         self.ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
         self.ctl.ground([("base", []), ("check", [clingo.Number(0)])])
@@ -374,17 +391,31 @@ class StepSolver:
         return outcome, steps
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
-        """Read the plan off a model: a class of one action by `occ`, of several by `sel`."""
-        steps: Steps = [[] for _ in range(horizon)]
+        """Read the plan off a model: the classes chosen per step, and of each the member that
+        applies in the state the steps before lead to."""
+        chosen: list[list[int]] = [[] for _ in range(horizon)]
         for s in symbols:
-            n, t = (x.number for x in s.arguments)
-            if t > horizon:
-                continue
-            if s.name == "sel":
-                steps[t - 1].append(self.actions[n])
-            elif len(self.classes[n].members) == 1:
-                steps[t - 1].append(self.actions[self.classes[n].members[0]])
-        return [sorted(s, key=lambda a: (a.hands, a.name, a.args)) for s in steps if s]
+            k, t = (x.number for x in s.arguments)
+            if t <= horizon:
+                chosen[t - 1].append(k)
+        state = self.init
+        steps: Steps = []
+        for classes in chosen:
+            step = [self._member(k, state) for k in classes]
+            state = (state - {f for a in step for f in a.delete}) | {f for a in step for f in a.add}
+            if step:
+                steps.append(sorted(step, key=lambda a: (a.hands, a.name, a.args)))
+        return steps
+
+    def _member(self, k: int, state: frozenset[Atom]) -> GroundAction:
+        members = self.classes[k].members
+        applicable = [self.actions[i] for i in members if self.actions[i].pre <= state]
+        if len(applicable) != 1:
+            raise PlannerCrashed(
+                f"the encoding chose a class of {len(members)} actions of which "
+                f"{len(applicable)} apply"
+            )
+        return applicable[0]
 
 
 def _external(name: str, t: int) -> clingo.Symbol:

@@ -1,8 +1,10 @@
 % Step encoding of a grounded STRIPS task for clingo's multi-shot solving: the rules of
 % llmmap.execute.executor, one step at a time.  The facts come from llmmap.plan.optimal:
 %   class(K)  uses(K,H)  pre(K,F)  add(K,F)  del(K,F)  init(F)  goal(F)
-%   clears(K,G)  mem(K,A)  mpre(A,F)   a class of actions A that differ only in the fact they
-%                                      consume from group G: the one that applies empties G
+%   clears(K,G)  alt(K,S)           a class of actions that differ only in facts of groups
+%                                   they need; S: what each needs besides pre, as opt(S,J)
+%                                   conj(J) cpre(J,F); the one that applies empties each G
+%   mem(K,A)  mpre(A,F)             the members that clash on their own (xdelm, xusem)
 %   xdel(K,C) xdelm(A,C)  xuse(K,C) xusem(A,C)   a class, or one action of one, deletes a
 %                                      fact that another needs or adds (clash group C)
 %   in(G,F)   F is in group G: at most one fact of it holds;  eo(G)  exactly one
@@ -13,14 +15,16 @@
 holds(F,0) :- init(F).
 hand(H) :- uses(_,H).
 #show occ/2.
-#show sel/2.
 
 #program step(t).
 % Only classes whose preconditions may hold are grounded, so early steps stay small.
 { occ(K,t) } :- class(K), holds(F,t-1) : pre(K,F).
-% A class of several actions is one of them: the one whose consumed facts hold.
+% A class of several actions is one of them, so what one of them needs must hold.  Classes
+% share these conjunctions (e.g. "the object is at point p"), which keeps the rules few.
+okconj(J,t) :- conj(J), holds(F,t-1) : cpre(J,F).
+okalt(S,t) :- opt(S,J), okconj(J,t).
+:- occ(K,t), alt(K,S), not okalt(S,t).
 sel(A,t) :- occ(K,t), mem(K,A), holds(F,t-1) : mpre(A,F).
-:- occ(K,t), mem(K,_), not sel(A,t) : mem(K,A).
 
 % Effects: delete then add; an added fact stays, an untouched fact persists.
 gone(F,t) :- occ(K,t), del(K,F).
