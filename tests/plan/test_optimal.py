@@ -2,6 +2,7 @@ import dataclasses
 import subprocess
 import sys
 import time
+from itertools import combinations
 from pathlib import Path
 
 import pytest
@@ -218,3 +219,20 @@ def test_a_solver_stuck_where_clingo_cannot_be_interrupted_is_killed_at_the_limi
     with pytest.raises(PlannerTimeout, match="1 s limit"):
         OptimalPlanner().solve(bimanual_domain(), _problem("handover_two_blocks.pddl"), 1.0)
     assert time.monotonic() - start < 2.0
+
+
+def test_action_classes_merge_moves_from_anywhere_and_never_two_applicable_actions():
+    prepared = optimal.prepare(bimanual_domain(), _problem("stack4_2piles.pddl"))
+    actions = prepared.task.actions
+    classes = optimal.action_classes(prepared)
+    members = [i for c in classes for i in c.members]
+    assert sorted(members) == list(range(len(actions)))  # each action in exactly one class
+    assert len(classes) < len(actions) / 2
+    for c in classes:
+        group = [actions[i] for i in c.members]
+        assert len({(a.name, a.hands, a.add) for a in group}) == 1
+        for a, b in combinations(group, 2):
+            assert not prepared.reach.consistent(a.pre | b.pre), (str(a), str(b))
+    # A move of an object to a point is one class, whichever point it comes from.
+    moves = [c for c in classes if actions[c.members[0]].name == "move_to"]
+    assert any(len({actions[i].args[2] for i in c.members}) > 1 for c in moves)
