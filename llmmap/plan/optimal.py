@@ -1,12 +1,13 @@
 """Makespan-optimal planning: a step encoding solved by clingo, one more step per horizon.
 
 The grounded task is pruned with fact groups (llmmap.plan.invariants) and h^2 mutexes
-(llmmap.plan.mutex) and becomes facts for `steps.lp`.  The horizon starts at a lower bound (the
-relaxed depth of the goal, or the actions one hand must do: llmmap.plan.landmarks) and grows
-by one step at a time in one multi-shot clingo control, the goal
-switched on only at the horizon asked for, so the first satisfiable horizon is the minimal
-number of parallel steps.  At that horizon a second call minimises the number of actions.
-With one action per step the same search gives the fewest actions (the LLM+P ablation).
+(llmmap.plan.mutex); its actions are merged into classes (ActionClass) and become facts for
+`steps.lp`.  The horizon starts at a lower bound (the relaxed depth of the goal, or the
+actions one hand must do: llmmap.plan.landmarks) and grows by one step at a time in one
+multi-shot clingo control, the goal switched on only at the horizon asked for, so the first
+satisfiable horizon is the minimal number of parallel steps.  At that horizon a second call
+minimises the number of actions.  With one action per step the same search gives the fewest
+actions (the LLM+P ablation).
 """
 
 from __future__ import annotations
