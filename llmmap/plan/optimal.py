@@ -187,14 +187,15 @@ class ActionClass:
 def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
     """Merge the actions that may share a class; the rest are classes of one."""
     task = prepared.task
+    fluents = _fluents(task)
+    # Static facts hold throughout: they tell no action apart, even where a group has them.
     group_of: dict[Atom, int] = {}
     for g, group in enumerate(prepared.groups):
-        for f in sorted(group.facts):
+        for f in sorted(group.facts & fluents):
             group_of.setdefault(f, g)
-    fluents = _fluents(task)  # static preconditions hold throughout: they tell no action apart
     candidates: dict[tuple, list[int]] = defaultdict(list)
     for i, a in enumerate(task.actions):
-        grouped = frozenset(f for f in a.pre & fluents if f in group_of)
+        grouped = frozenset(f for f in a.pre if f in group_of)
         # Per group the role of the action's fact in it: consumed, or only tested.
         roles = tuple(sorted((group_of[f], f in a.delete or f in a.add) for f in grouped))
         if len({g for g, _ in roles}) < len(roles):
