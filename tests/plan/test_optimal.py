@@ -12,7 +12,7 @@ from llmmap.errors import PlannerTimeout, Unsolvable
 from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import instantiate
 from llmmap.pddl.model import Atom, Problem
-from llmmap.pddl.parser import parse_problem
+from llmmap.pddl.parser import parse_domain, parse_problem
 from llmmap.plan import optimal
 from llmmap.plan.model import ParallelPlan, PlanStats
 from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
@@ -236,3 +236,15 @@ def test_action_classes_merge_moves_from_anywhere_and_never_two_applicable_actio
     # A move of an object to a point is one class, whichever point it comes from.
     moves = [c for c in classes if actions[c.members[0]].name == "move_to"]
     assert any(len({actions[i].args[2] for i in c.members}) > 1 for c in moves)
+
+
+def test_any_strips_domain_with_no_hands_is_planned_optimally():
+    # Truck 1 alone must load k1, drive to b, load k2, drive to c, unload k1, drive to d and
+    # unload k2: seven steps, while truck 2 carries k3 from d to a beside it; 12 actions.
+    domain = parse_domain((FIXTURES / "logistics_domain.pddl").read_text())
+    problem = parse_problem((FIXTURES / "logistics_two_trucks.pddl").read_text())
+    plan = OptimalPlanner().solve(domain, problem, timeout=30)
+    assert execute_problem(domain, problem, plan).success
+    assert plan.makespan == 7 and plan.stats.makespan_optimal
+    assert len(plan.actions) == 12 and plan.stats.actions_minimal
+    assert any(len(step) > 1 for step in plan.steps)  # the trucks work at once
