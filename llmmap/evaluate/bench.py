@@ -252,6 +252,7 @@ def _check_manifest(root: Path, settings: Settings) -> None:
 class BenchRun(Frozen):
     ran: int
     skipped: int  # done before, by an earlier run of the same store
+    retried: int = 0  # failed before, run again
 
 
 def bench(
@@ -262,17 +263,26 @@ def bench(
     executor: Executor,
     resume: bool = False,
     console: Console | None = None,
+    retry: Sequence[str] | None = None,
 ) -> BenchRun:
-    """Run every instance the store does not hold yet, appending each record as it finishes."""
+    """Run every instance the store does not hold yet, appending each record as it finishes.
+
+    With `retry`, resuming also runs again the failed instances whose failure kind starts
+    with one of its prefixes (every failed one for an empty list), e.g. "RepairFailed/llm" after
+    a server went down; their new records replace the old ones."""
     root = Path(root)
     with StoreWriter(root) as store:
-        done = {r.instance for r in read_records(root)} if (root / RESULTS).exists() else set()
-        if done and not resume:
+        held = read_records(root) if (root / RESULTS).exists() else []
+        if held and not resume:
             raise InputError(
-                f"{root} already holds {len(done)} results; pass --resume to continue it, "
+                f"{root} already holds {len(held)} results; pass --resume to continue it, "
                 "or choose another --out"
             )
         _check_manifest(root, settings)
+        wanted = set(todo)
+        again = [r.instance for r in held if r.instance in wanted and _retried(r, retry)]
+        store.drop(again)
+        done = {r.instance for r in held} - set(again)
         jobs = [Job(instance=i, settings=settings, llm=llm) for i in todo if i not in done]
         columns = (
             TextColumn("{task.description}"),
@@ -295,4 +305,11 @@ def bench(
                 store.append(record.model_copy(update={"log": log}))
                 ok, failed = ok + record.success, failed + (not record.success)
                 progress.update(bar, advance=1, ok=ok, failed=failed)
-    return BenchRun(ran=len(jobs), skipped=len(todo) - len(jobs))
+    return BenchRun(ran=len(jobs), skipped=len(todo) - len(jobs), retried=len(again))
+
+
+def _retried(record: InstanceRecord, prefixes: Sequence[str] | None) -> bool:
+    if prefixes is None or record.success:
+        return False
+    kind = record.failure_kind or ""
+    return any(kind.startswith(p) for p in prefixes) if prefixes else True

@@ -34,6 +34,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         )
     if args.timeout <= 0:
         raise InputError("--timeout must be > 0")
+    retry = None
+    if args.retry_failed is not None:
+        if not args.resume:
+            raise InputError("--retry-failed continues a store: pass --resume too")
+        retry = [kind for kind in args.retry_failed.split(",") if kind]
     llm = model_options(args)
     todo = instances(args.methods, models, args.families, args.runs)
     err = Console(stderr=True)
@@ -54,13 +59,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     )
     executor = make_executor(args.executor, args.jobs, args.ray_address)
     try:
-        run = bench(args.out, todo, settings, llm, executor, args.resume, err)
+        run = bench(args.out, todo, settings, llm, executor, args.resume, err, retry)
     except KeyboardInterrupt:
         err.print(f"stopped; {args.out} keeps every finished instance: rerun with --resume")
         raise
     Console().print(*summary_tables(read_records(args.out)))
+    retried = f" ({run.retried} of them failed before)" if run.retried else ""
     print(
-        f"{run.ran} instances run, {run.skipped} already in the store; "
+        f"{run.ran} instances run{retried}, {run.skipped} already in the store; "
         f"results: {args.out}/{RESULTS}"
     )
     return 0
@@ -146,6 +152,14 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", required=True, metavar="DIR", help="the result store")
     p.add_argument("--resume", action="store_true", help="skip the instances DIR already holds")
+    p.add_argument(
+        "--retry-failed",
+        nargs="?",
+        const="",
+        metavar="KINDS",
+        help="with --resume, run the failed instances again: all of them, or those whose "
+        "failure kind starts with one of KINDS (comma-separated, e.g. RepairFailed/llm,crash)",
+    )
     from llmmap.llm.arguments import add_model_arguments
 
     add_model_arguments(p)

@@ -157,6 +157,22 @@ class StoreWriter:
                 f.truncate(end)
                 os.fsync(f.fileno())
 
+    def drop(self, instances: Iterable[Instance]) -> None:
+        """Remove the records of these instances, so that they run again: the file is
+        rewritten and swapped in whole, never left half written."""
+        gone = set(instances)
+        if not gone:
+            return
+        path = self.root / RESULTS
+        kept = [r for r in read_records(self.root) if r.instance not in gone]
+        tmp = path.with_name(f".{path.name}.tmp")
+        with tmp.open("wb") as f:
+            f.write("".join(r.model_dump_json() + "\n" for r in kept).encode())
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        _fsync_dir(self.root)
+
     def append(self, record: InstanceRecord) -> None:
         line = (record.model_dump_json() + "\n").encode()
         fd = os.open(self.root / RESULTS, os.O_WRONLY | os.O_APPEND)

@@ -15,7 +15,7 @@ from llmmap.errors import InputError, Unsolvable
 from llmmap.evaluate import bench as bench_module
 from llmmap.evaluate.bench import Job, Settings, bench, instances, run_instance
 from llmmap.evaluate.executors import InlineExecutor, ProcessExecutor, RayExecutor, make_executor
-from llmmap.evaluate.store import RESULTS, Instance, read_records
+from llmmap.evaluate.store import RESULTS, Instance, StoreWriter, read_records
 from llmmap.llm.base import CallRecord
 from llmmap.llm.registry import LlmOptions
 from tests.conftest import FIXTURES
@@ -227,3 +227,34 @@ def test_bad_bench_arguments_are_one_line_errors(tmp_path, capsys, monkeypatch, 
     err = capsys.readouterr().err
     assert message in err and err.count("llmmap: error:") == 1
     assert not os.path.exists(tmp_path / RESULTS)
+
+
+def test_retry_failed_runs_again_the_failures_of_the_kinds_asked_and_replaces_their_records(
+    tmp_path,
+):
+    todo = instances(["llm+map"], ["builtin"], ["servewater"], 2)
+    assert bench(tmp_path, todo[:1], SETTINGS, OPTIONS, InlineExecutor()).ran == 1
+    # As if the second instance had failed on a server that went down.
+    down = run_instance(job(seed=1)).record.model_copy(
+        update={"success": False, "failure_kind": "RepairFailed/llm", "failure": "attempt 1: timed out"}
+    )
+    with StoreWriter(tmp_path) as store:
+        store.append(down)
+
+    other_kind = bench(
+        tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), resume=True, retry=["RepairFailed/pddl", "crash"]
+    )
+    assert (other_kind.ran, other_kind.retried) == (0, 0)
+
+    again = bench(
+        tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), resume=True, retry=["RepairFailed/llm"]
+    )
+    assert (again.ran, again.retried, again.skipped) == (1, 1, 1)
+    records = read_records(tmp_path)
+    assert len(records) == 2 and all(r.success for r in records)
+
+
+def test_retry_failed_needs_resume(tmp_path, capsys):
+    code = main(["bench", "--families", "servewater", "--out", str(tmp_path), "--retry-failed"])
+    assert code == 2
+    assert "pass --resume too" in capsys.readouterr().err
