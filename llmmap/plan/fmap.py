@@ -25,13 +25,12 @@ from contextlib import contextmanager
 from typing import Any
 
 from llmmap.errors import PlannerCrashed, PlannerMissing, PlannerTimeout, Unsolvable
-from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import GroundAction
 from llmmap.pddl.model import Domain, Problem
 from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.model import ParallelPlan, PlanStats
 from llmmap.plan.multiagent import build_ma_problem, to_ground_action
-from llmmap.plan.partial_order import plan_from_sequence, plan_from_steps
+from llmmap.plan.partial_order import first_fault, plan_from_sequence, plan_from_steps
 from llmmap.plan.unified import require, solved_plan, up_environment
 
 LOCK_PATH = os.path.join(tempfile.gettempdir(), "llmmap-fmap-port-38000.lock")
@@ -75,14 +74,13 @@ class FmapPlanner:
             planner_s = time.perf_counter() - start
         actions = [a for step in steps for a in step]
         stats = PlanStats(planner=self.name, planner_s=planner_s, sequential_length=len(actions))
-        own = plan_from_steps(steps, stats)
-        deordered = plan_from_sequence(actions, stats)
-        report = execute_problem(domain, problem, deordered)
-        if not report.success:
+        fault = first_fault(problem.init, problem.goal, [[a] for a in actions])
+        if fault is not None:
             # FMAP can end "solved" with a plan that is not one, e.g. empty after an error.
-            raise PlannerCrashed(f"fmap returned an invalid plan: {report.failure}")
-        valid = execute_problem(domain, problem, own).success
-        return (own if valid else None), deordered
+            raise PlannerCrashed(f"fmap returned an invalid plan: {fault}")
+        deordered = plan_from_sequence(actions, stats)
+        valid = first_fault(problem.init, problem.goal, steps) is None
+        return (plan_from_steps(steps, stats) if valid else None), deordered
 
 
 @contextmanager

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from llmmap.pddl.grounding import GroundAction
+from llmmap.pddl.model import Atom
 from llmmap.plan.model import ParallelPlan, PlanAction, PlanStats
 
 
@@ -14,6 +15,26 @@ def interfere(a: GroundAction, b: GroundAction) -> bool:
     if set(a.hands) & set(b.hands):
         return True
     return bool(a.delete & (b.pre | b.add) or b.delete & (a.pre | a.add))
+
+
+def first_fault(
+    init: frozenset[Atom], goal: Iterable[Atom], steps: Sequence[Sequence[GroundAction]]
+) -> str | None:
+    """Return why the steps are no plan from init to the goal, or None when they are one.
+
+    A planner's own check of what an outside solver returned, under the executor's rules
+    (the executor stays the judge, with its full report)."""
+    state = init
+    for t, step in enumerate(steps):
+        for i, a in enumerate(step):
+            if not a.pre <= state:
+                return f"step {t}: {a} needs " + " ".join(map(str, sorted(a.pre - state)))
+            clash = next((b for b in step[:i] if interfere(a, b)), None)
+            if clash is not None:
+                return f"step {t}: {a} interferes with {clash}"
+        state = (state - {f for a in step for f in a.delete}) | {f for a in step for f in a.add}
+    unmet = sorted(set(goal) - state)
+    return "the goal does not hold: " + " ".join(map(str, unmet)) if unmet else None
 
 
 def must_precede(first: GroundAction, then: GroundAction) -> bool:

@@ -236,14 +236,17 @@ def test_retry_failed_runs_again_the_failures_of_the_kinds_asked_and_replaces_th
     assert bench(tmp_path, todo[:1], SETTINGS, OPTIONS, InlineExecutor()).ran == 1
     # As if the second instance had failed on a server that went down.
     down = run_instance(job(seed=1)).record.model_copy(
-        update={"success": False, "failure_kind": "RepairFailed/llm", "failure": "attempt 1: timed out"}
+        update={
+            "success": False,
+            "failure_kind": "RepairFailed/llm",
+            "failure": "attempt 1: timed out",
+        }
     )
     with StoreWriter(tmp_path) as store:
         store.append(down)
 
-    other_kind = bench(
-        tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), resume=True, retry=["RepairFailed/pddl", "crash"]
-    )
+    retry = ["RepairFailed/pddl", "crash"]
+    other_kind = bench(tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), True, retry=retry)
     assert (other_kind.ran, other_kind.retried) == (0, 0)
 
     again = bench(
