@@ -470,13 +470,16 @@ class StepPlanner:
         start = time.monotonic()
         soft = timeout - min(HARD_MARGIN_S, SOFT_SHARE * timeout)
         plan = run_with_deadline(
-            self.solve_here, domain, problem, soft, timeout=timeout, label=self.name
+            self.solve_here, domain, problem, soft, timeout, timeout=timeout, label=self.name
         )
         stats = plan.stats.model_copy(update={"planner_s": time.monotonic() - start})
         return plan.model_copy(update={"stats": stats})
 
-    def solve_here(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
-        """Plan in this process, stopping by the time limit as far as clingo allows."""
+    def solve_here(
+        self, domain: Domain, problem: Problem, timeout: float, limit: float | None = None
+    ) -> ParallelPlan:
+        """Plan in this process, stopping by the time limit as far as clingo allows; `limit`
+        is the limit the caller set, for the message when no plan comes in time."""
         start = time.monotonic()
         deadline = start + timeout
         prepared = prepare(domain, problem, self.max_horizon)
@@ -502,7 +505,8 @@ class StepPlanner:
             if search.lower_bound > prepared.cap:
                 raise Unsolvable(self._cap_message(prepared))
             raise PlannerTimeout(
-                f"no plan within {timeout:g} s; none has fewer than {search.lower_bound} steps"
+                f"no plan within the {limit or timeout:g} s limit; none has fewer than "
+                f"{search.lower_bound} steps"
             )
         stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)), fewest)
         return plan_from_steps(steps, stats)
