@@ -3,6 +3,7 @@ OpenAI client as any remote server, so the local and remote paths cannot drift a
 
 from __future__ import annotations
 
+import atexit
 import secrets
 import threading
 import time
@@ -114,8 +115,37 @@ class LocalServer:
         self.stop()
 
 
+_SHARED: dict[tuple[Path, int, int], LocalServer] = {}
+_SHARED_LOCK = threading.Lock()
+
+
+def shared_server(path: str | Path, threads: int, context: int) -> LocalServer:
+    """Return the process's one server for this model file and settings, not yet started.
+
+    A bench plans instance after instance in one worker process; loading the model once per
+    process, not once per instance, saves its load time (seconds for a 7B model) each time.
+    The servers stop when the process exits, or at stop_shared_servers()."""
+    key = (Path(path).resolve(), threads, context)
+    with _SHARED_LOCK:
+        if key not in _SHARED:
+            if not _SHARED:
+                atexit.register(stop_shared_servers)
+            _SHARED[key] = LocalServer(path, threads=threads, context=context)
+        return _SHARED[key]
+
+
+def stop_shared_servers() -> None:
+    """Stop every shared server, freeing the models' memory."""
+    with _SHARED_LOCK:
+        servers = list(_SHARED.values())
+        _SHARED.clear()
+    for server in servers:
+        server.stop()
+
+
 class LocalModel:
-    """The `local:PATH.gguf` backend: a LocalServer, started on the first call."""
+    """The `local:PATH.gguf` backend: the process's shared LocalServer for the file, started on
+    the first call and left running for the next model of the same file."""
 
     constraints = frozenset({ConstraintKind.GRAMMAR, ConstraintKind.JSON})
 
@@ -126,7 +156,7 @@ class LocalModel:
         timeout: float = DEFAULT_TIMEOUT_S,
         context: int = DEFAULT_CONTEXT,
     ) -> None:
-        self.server = LocalServer(path, threads=threads, context=context)
+        self.server = shared_server(path, threads, context)
         self.name = f"local:{path}"
         self.timeout = timeout
         self._chat: OpenAIChat | None = None
@@ -145,7 +175,7 @@ class LocalModel:
         return self._chat.complete(request).model_copy(update={"model": self.server.path.name})
 
     def close(self) -> None:
+        """Close the client; the shared server keeps the model loaded for the next one."""
         if self._chat is not None:
             self._chat.close()
             self._chat = None
-        self.server.stop()

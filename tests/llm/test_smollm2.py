@@ -39,11 +39,12 @@ def smollm2_path() -> Path:
 
 @pytest.fixture(scope="module")
 def smollm2():
-    from llmmap.llm.local_server import LocalModel
+    from llmmap.llm.local_server import LocalModel, stop_shared_servers
 
     model = LocalModel(smollm2_path(), threads=1, timeout=120.0)
     yield model
     model.close()
+    stop_shared_servers()
 
 
 def refuse_every_goal(problem):
@@ -91,3 +92,17 @@ def test_llama_cpp_accepts_the_plan_schema(smollm2):
     request = planner.request((user("Write."),), TASK.scene, 1)
     assert request.constraint.kind == ConstraintKind.JSON
     assert smollm2.complete(request.model_copy(update={"max_tokens": 8})).completion_tokens
+
+
+def test_models_of_one_file_share_one_server_that_stays_loaded_after_close(smollm2):
+    from llmmap.llm.local_server import LocalModel
+
+    again = LocalModel(smollm2.server.path, threads=1, timeout=120.0)
+    assert again.server is smollm2.server
+    request = ChatRequest(messages=(user("Say hi."),), max_tokens=4)
+    assert again.complete(request).completion_tokens
+    url = smollm2.server.url
+    again.close()
+    # Still loaded: the next model of the file talks to the same server at once.
+    assert smollm2.server.url == url is not None
+    assert smollm2.complete(request).completion_tokens
