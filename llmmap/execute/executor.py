@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from llmmap.errors import PddlError
-from llmmap.pddl.grounding import GroundAction, instantiate
+from llmmap.pddl.grounding import GroundAction, apply_step, instantiate
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.model import ParallelPlan
 from llmmap.scene.model import Frozen
@@ -157,9 +157,7 @@ def execute(
                         reason=f"interferes with {other} in the same step over "
                         + " ".join(map(str, clash)),
                     )
-        deleted = frozenset().union(*(g.delete for g in ground))
-        added = frozenset().union(*(g.add for g in ground))
-        state = (state - deleted) | added
+        state = apply_step(state, ground)
         count += len(ground)
     unmet_goal = sorted(set(goal) - state)
     if unmet_goal:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gc
 from collections import defaultdict, deque
-from collections.abc import Callable, Iterator, Mapping, Sequence, Set
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence, Set
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cached_property, lru_cache, partial
@@ -36,6 +36,13 @@ class GroundAction:
 
     def apply(self, state: frozenset[Atom]) -> frozenset[Atom]:
         return (state - self.delete) | self.add
+
+
+def apply_step(state: frozenset[Atom], step: Iterable[GroundAction]) -> frozenset[Atom]:
+    """Return the state after one step of actions done at once: every delete, then every add."""
+    actions = list(step)
+    deleted = frozenset().union(*(a.delete for a in actions))
+    return (state - deleted) | frozenset().union(*(a.add for a in actions))
 
 
 @dataclass(frozen=True)

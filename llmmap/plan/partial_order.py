@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from llmmap.pddl.grounding import GroundAction
+from llmmap.pddl.grounding import GroundAction, apply_step
 from llmmap.pddl.model import Atom
 from llmmap.plan.model import ParallelPlan, PlanAction, PlanStats
 
@@ -32,7 +32,7 @@ def first_fault(
             clash = next((b for b in step[:i] if interfere(a, b)), None)
             if clash is not None:
                 return f"step {t}: {a} interferes with {clash}"
-        state = (state - {f for a in step for f in a.delete}) | {f for a in step for f in a.add}
+        state = apply_step(state, step)
     unmet = sorted(set(goal) - state)
     return "the goal does not hold: " + " ".join(map(str, unmet)) if unmet else None
 
