@@ -23,7 +23,7 @@ from itertools import combinations
 import clingo
 
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
-from llmmap.pddl.grounding import GroundAction, GroundTask, ground
+from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.invariants import FactGroup, prune
@@ -193,35 +193,36 @@ def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
     for g, group in enumerate(prepared.groups):
         for f in sorted(group.facts & fluents):
             group_of.setdefault(f, g)
+    # Per action, its facts of fact groups: what may tell the members of a class apart.
+    grouped = [frozenset(f for f in a.pre if f in group_of) for a in task.actions]
     candidates: dict[tuple, list[int]] = defaultdict(list)
     for i, a in enumerate(task.actions):
-        grouped = frozenset(f for f in a.pre if f in group_of)
         # Per group the role of the action's fact in it: consumed, or only tested.
-        roles = tuple(sorted((group_of[f], f in a.delete or f in a.add) for f in grouped))
+        roles = tuple(sorted((group_of[f], f in a.delete or f in a.add) for f in grouped[i]))
         if len({g for g, _ in roles}) < len(roles):
-            roles, grouped = (("alone", i),), frozenset()  # two facts of one group: never merged
-        key = (a.name, a.hands, (a.pre & fluents) - grouped, a.add, a.delete - grouped, roles)
+            roles = (("alone", i),)  # two facts of one group: never merged
+        key = (a.name, a.hands, (a.pre & fluents) - grouped[i], a.add, a.delete - grouped[i], roles)
         candidates[key].append(i)
     classes: list[ActionClass] = []
     for members in candidates.values():
-        for part in _exclusive_parts(task, members, group_of, prepared.reach):
-            classes.append(_action_class(task, part, group_of))
+        for part in _exclusive_parts(members, grouped, prepared.reach):
+            classes.append(_action_class(task, part, grouped, group_of))
     return tuple(classes)
 
 
-def _action_class(task: GroundTask, members: list[int], group_of: dict[Atom, int]) -> ActionClass:
-    actions = [task.actions[i] for i in members]
-    if len(actions) == 1:
-        a = actions[0]
+def _action_class(
+    task: GroundTask, members: list[int], grouped: list[frozenset[Atom]], group_of: dict[Atom, int]
+) -> ActionClass:
+    if len(members) == 1:
+        a = task.actions[members[0]]
         return ActionClass(tuple(members), a.pre, a.add, a.delete, (), (frozenset(),))
-    grouped = [frozenset(f for f in a.pre if f in group_of) for a in actions]
-    common = frozenset.intersection(*grouped)
-    varying = [g - common for g in grouped]
-    first = actions[0]
+    common = frozenset.intersection(*(grouped[i] for i in members))
+    varying = [grouped[i] - common for i in members]
+    first = task.actions[members[0]]
     clears = sorted({group_of[f] for f in varying[0] if f in first.delete or f in first.add})
     return ActionClass(
         members=tuple(members),
-        pre=(first.pre - grouped[0]) | common,
+        pre=(first.pre - grouped[members[0]]) | common,
         add=first.add,
         delete=first.delete - varying[0],
         clears=tuple(clears),
@@ -230,20 +231,19 @@ def _action_class(task: GroundTask, members: list[int], group_of: dict[Atom, int
 
 
 def _exclusive_parts(
-    task: GroundTask, members: list[int], group_of: dict[Atom, int], reach: PairReach
+    members: list[int], grouped: list[frozenset[Atom]], reach: PairReach
 ) -> list[list[int]]:
     """Split the members so that no two of a part can apply in one state: otherwise both
     would be chosen at once, and a class stands for one action."""
-    parts: list[list[tuple[int, frozenset[Atom]]]] = []
+    parts: list[list[int]] = []
     for i in members:
-        grouped = frozenset(f for f in task.actions[i].pre if f in group_of)
         for part in parts:
-            if all(not reach.consistent(grouped | other) for _, other in part):
-                part.append((i, grouped))
+            if all(not reach.consistent(grouped[i] | grouped[j]) for j in part):
+                part.append(i)
                 break
         else:
-            parts.append([(i, grouped)])
-    return [[i for i, _ in part] for part in parts]
+            parts.append([i])
+    return parts
 
 
 @dataclass(frozen=True)
@@ -357,16 +357,17 @@ class StepSolver:
         self.grow(horizon)
         assumptions = [(_external("query", t), t == horizon) for t in range(self.grounded + 1)]
         assumptions += [(_external("idle", t), t > horizon) for t in range(1, self.grounded + 1)]
-        found: list[Steps] = []
+        # Only the last model counts: keep its atoms and read the plan off it once.
+        found: list[Sequence[clingo.Symbol]] = []
 
         def on_model(model: clingo.Model) -> None:
-            found.append(self._steps(model.symbols(shown=True), horizon))
+            found.append(model.symbols(shown=True))
 
         with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
             if not handle.wait(max(0.0, deadline - time.monotonic())):
                 handle.cancel()
             result = handle.get()
-        best = found[-1] if found else None
+        best = self._steps(found[-1], horizon) if found else None
         if result.unsatisfiable:
             return Outcome.UNSAT, None
         if best is not None and not result.interrupted:
@@ -404,7 +405,7 @@ class StepSolver:
         steps: Steps = []
         for classes in chosen:
             step = [self._member(k, state) for k in classes]
-            state = (state - {f for a in step for f in a.delete}) | {f for a in step for f in a.add}
+            state = apply_step(state, step)
             if step:
                 steps.append(sorted(step, key=lambda a: (a.hands, a.name, a.args)))
         return steps
@@ -518,8 +519,9 @@ class StepPlanner:
         search = _Search(start)
         # clingo grounds the first steps, while they still bring new atoms, several times
         # faster in one call than one by one (0.17 s against 0.55 s for 11 steps of a
-        # StackBlock-5); FIRST_STEPS_AHEAD past the relaxed saturation cut the planner time
-        # on StackBlock-5 by 15 % in total, more by 2-3 % either way.
+        # StackBlock-5); grounding FIRST_STEPS_AHEAD steps past the relaxed saturation cut
+        # the total planner time on StackBlock-5 seeds 0-19 by 15 %, and 0, 4, 6, 10 or 14
+        # steps helped less.
         solver.grow(min(prepared.cap, max(start, prepared.saturation + FIRST_STEPS_AHEAD)))
         slice_s = max(PROBE_MIN_S, PROBE_SHARE * timeout)
         probe = start
