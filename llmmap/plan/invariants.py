@@ -252,11 +252,10 @@ def _members(
 ) -> Iterable[list[Atom]]:
     """Return the facts of each group of the invariant: only the facts of its predicates are
     looked at, each keyed as Invariant.key does."""
-    members: dict[tuple[str, ...], list[Atom]] = defaultdict(list)
+    members: dict[tuple[str, ...] | None, list[Atom]] = defaultdict(list)
     for predicate, order in inv.parts:
-        where = [order.index(j) for j in range(inv.arity)]
         for f in by_predicate.get((predicate, len(order)), ()):
-            members[tuple([f.args[i] for i in where])].append(f)
+            members[inv.key(f)].append(f)
     return members.values()
 
 
