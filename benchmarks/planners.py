@@ -122,24 +122,17 @@ def comparison_table(
     by_key = {(r.family, r.seed, r.planner): r for r in rows}
     for family in families:
         for other in others:
-            pairs = [
-                (by_key[(family, r.seed, "optimal")], r)
+            # The other planner's runs where the optimal planner solved the same instance.
+            matched = [
+                (m, r)
                 for r in rows
                 if r.family == family
                 and r.planner == other
-                and r.ok
-                and by_key.get((family, r.seed, "optimal"))
-                and by_key[(family, r.seed, "optimal")].ok
+                and (m := by_key.get((family, r.seed, "optimal"))) is not None
+                and m.ok
             ]
-            failed = [
-                by_key[(family, r.seed, "optimal")]
-                for r in rows
-                if r.family == family
-                and r.planner == other
-                and not r.ok
-                and by_key.get((family, r.seed, "optimal"))
-                and by_key[(family, r.seed, "optimal")].ok
-            ]
+            pairs = [(m, o) for m, o in matched if o.ok]
+            failed = [m for m, o in matched if not o.ok]
             if not pairs:
                 continue
             ratios = [o.planner_s / m.planner_s for m, o in pairs if m.planner_s and o.planner_s]
