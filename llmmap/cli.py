@@ -96,7 +96,76 @@ def cmd_plan(args: argparse.Namespace) -> int:
     print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
     if args.show:
         _print_pictures(_pictures(run.plan, task, args.show))
+    if args.simulate:
+        size, fps = _size(SIM_SIZE), SIM_FPS
+        simulated = _simulate(task, run.plan, args.simulate, None, size, fps)
+        return 0 if run.report.success and simulated.success else 1
     return 0 if run.report.success else 1
+
+
+SIM_SIZE = "320x240"
+SIM_FPS = 25
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise InputError(
+            f"--size wants WIDTHxHEIGHT in pixels, e.g. 320x240, not {text!r}"
+        ) from None
+    if not (16 <= width <= 1280 and 16 <= height <= 960):
+        raise InputError(f"--size {text}: width 16-1280 and height 16-960 pixels")
+    return width, height
+
+
+def _simulate(task, plan, out_dir: str | None, report_path: str | None, size, fps: float):
+    """Run the plan on the simulated arms with a progress bar; print the verdict."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from llmmap.formats import write_json_model
+    from llmmap.simulate import simulator
+
+    if fps <= 0:
+        raise InputError(f"--fps must be > 0, got {fps}")
+    runner = simulator(render=out_dir is not None)
+    runner.check_plan(task, plan)
+    render = None
+    if out_dir is not None:
+        render = runner.RenderOptions(out_dir=out_dir, width=size[0], height=size[1], fps=fps)
+    columns = (
+        TextColumn("simulating"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("steps"),
+        TimeElapsedColumn(),
+    )
+    from rich.console import Console
+
+    with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
+        job = bar.add_task("simulate", total=len(plan.steps))
+        report = runner.simulate(
+            task, plan, render, progress=lambda done, _n: bar.update(job, completed=done)
+        )
+    print(f"simulated: {report.summary}")
+    for line in report.failures:
+        print(f"  {line}")
+    for name, path in report.files.items():
+        print(f"wrote {name}: {path}")
+    if report_path:
+        write_json_model(report_path, report)
+        print(f"wrote report: {report_path}")
+    return report
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from llmmap.formats import read_plan, read_task
+
+    task = read_task(args.task_file)
+    plan = read_plan(args.plan_file)
+    out_dir = None if args.no_render else args.output
+    report = _simulate(task, plan, out_dir, args.json, _size(args.size), args.fps)
+    return 0 if report.success else 1
 
 
 def _pictures(plan, task, out_dir: str) -> dict[str, Path]:
@@ -194,6 +263,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="draw the Gantt chart, plan graph and scene into DIR (default: pictures)",
     )
+    p.add_argument(
+        "--simulate",
+        nargs="?",
+        const="sim",
+        metavar="DIR",
+        help="also run the plan on two simulated arms, video into DIR (default: sim); "
+        "needs llmmap[sim]",
+    )
     p.set_defaults(run=cmd_plan)
 
     p = sub.add_parser("show", help="draw a plan: Gantt chart per hand, plan graph, scene")
@@ -213,6 +290,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("plan_file", metavar="PLAN.json")
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
     p.set_defaults(run=cmd_validate)
+
+    p = sub.add_parser(
+        "simulate",
+        help="run a plan on two simulated Franka Panda arms (MuJoCo) and judge it from physics",
+        description="Exit 0 when the true goal holds from the objects' poses with no arm-arm "
+        "contact, reach failure or dropped object; 1 otherwise; 2 bad input; 6 the simulator "
+        "is not installed (pip install 'llmmap[sim]').",
+    )
+    p.add_argument("task_file", metavar="TASK.json")
+    p.add_argument("plan_file", metavar="PLAN.json")
+    p.add_argument(
+        "-o",
+        "--output",
+        default="sim",
+        metavar="DIR",
+        help="folder for plan.mp4, plan.gif and keyframes.png (default: %(default)s)",
+    )
+    p.add_argument("--json", metavar="REPORT.json", help="write the simulation report as JSON")
+    p.add_argument("--no-render", action="store_true", help="physics only: no pictures")
+    p.add_argument(
+        "--size", default=SIM_SIZE, metavar="WxH", help="frame size (default %(default)s)"
+    )
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=SIM_FPS,
+        metavar="N",
+        help="video frames per second of simulated time (default %(default)s)",
+    )
+    p.set_defaults(run=cmd_simulate)
 
     from llmmap.evaluate.cli import add_commands
 

@@ -59,3 +59,9 @@ class PlannerMissing(PlanningError):
     """The planner, or what it needs to run (Java, an extra package), is not installed."""
 
     exit_code = 6
+
+
+class SimulatorMissing(LlmmapError):
+    """The physics simulator or the arm model it loads is not installed."""
+
+    exit_code = 6

@@ -1,0 +1,103 @@
+"""Differential IK for both arms in one quadratic program (mink), with joint and speed limits.
+
+The IK runs on a model of the two arms alone, at the same bases as in the world: its joint
+solution is the position target of the world's arm servos.  One solve covers both hands, so
+a joint skill's two hands move as one."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+
+from llmmap.scene.model import Scene
+from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arms_only_model
+
+# Franka Panda joint speed limits (rad/s), from its datasheet.
+JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
+# A ready pose: elbow up, hand pointing down in front of the base.
+HOME = np.array([0.0, -0.6, 0.0, -2.4, 0.0, 1.8, 0.785])
+POSITION_COST = 1.0
+ORIENTATION_COST = 0.5  # metres matter more than a few degrees of wrist
+POSTURE_COST = 1e-3  # keeps the redundant elbow near the ready pose
+SOLVER = "daqp"
+DAMPING = 1e-3
+# The hand points down and closes along the world's y axis: x = -x_world, y = y_world, z = -z.
+TOP_DOWN = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+@dataclass(frozen=True)
+class Pose:
+    position: np.ndarray
+    rotation: np.ndarray  # 3x3
+
+    def se3(self) -> mink.SE3:
+        return mink.SE3.from_rotation_and_translation(
+            mink.SO3.from_matrix(self.rotation), self.position
+        )
+
+
+class DualArmIK:
+    def __init__(self, scene: Scene) -> None:
+        self.model = arms_only_model(scene)
+        self.configuration = mink.Configuration(self.model)
+        self.frames = {
+            hand: mink.FrameTask(
+                f"{hand}/{EE_SITE}",
+                "site",
+                position_cost=POSITION_COST,
+                orientation_cost=ORIENTATION_COST,
+                lm_damping=1.0,
+            )
+            for hand in HANDS
+        }
+        self.posture = mink.PostureTask(self.model, cost=POSTURE_COST)
+        speeds = {
+            f"{hand}/{joint}": speed
+            for hand in HANDS
+            for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
+        }
+        self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
+        self.qpos_index = {
+            hand: np.array([self.model.joint(f"{hand}/{j}").qposadr[0] for j in ARM_JOINTS])
+            for hand in HANDS
+        }
+        q = self.model.qpos0.copy()
+        for hand in HANDS:
+            q[self.qpos_index[hand]] = HOME
+        self.configuration.update(q)
+        self.posture.set_target(q)
+
+    def arm_q(self, hand: str) -> np.ndarray:
+        return self.configuration.q[self.qpos_index[hand]].copy()
+
+    def site_pose(self, hand: str) -> Pose:
+        data = self.configuration.data
+        sid = self.model.site(f"{hand}/{EE_SITE}").id
+        return Pose(data.site_xpos[sid].copy(), data.site_xmat[sid].reshape(3, 3).copy())
+
+    def step(self, targets: dict[str, Pose], dt: float) -> None:
+        """Move both arms' joint targets one control period toward their hand targets."""
+        for hand in HANDS:
+            self.frames[hand].set_target(targets[hand].se3())
+        tasks = [*self.frames.values(), self.posture]
+        velocity = mink.solve_ik(
+            self.configuration, tasks, dt, SOLVER, damping=DAMPING, limits=self.limits
+        )
+        self.configuration.integrate_inplace(velocity, dt)
+
+    def error(self, hand: str, target: Pose) -> tuple[float, float]:
+        """Position error (m) and orientation error (rad) of the IK solution's hand."""
+        pose = self.site_pose(hand)
+        angle = np.arccos(np.clip((np.trace(pose.rotation.T @ target.rotation) - 1) / 2, -1, 1))
+        return float(np.linalg.norm(pose.position - target.position)), float(angle)
+
+
+def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float), angle)
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, quat)
+    return mat.reshape(3, 3)

@@ -1,0 +1,373 @@
+"""Run a plan on the two simulated arms, step by step, and judge it from physics.
+
+Control runs at 50 Hz: each tick solves the IK for both hands' targets on their paths and
+sets the arms' position servos; physics runs at 500 Hz in between.  A step ends when every
+motion of both hands has ended and the hands have settled on their targets."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from llmmap.errors import InputError
+from llmmap.plan.model import ParallelPlan, PlanAction
+from llmmap.problem.initial_state import spot_name
+from llmmap.scene.model import Frozen
+from llmmap.simulate import judge
+from llmmap.simulate.ik import DualArmIK, Pose
+from llmmap.simulate.model import Failure, SimReport, StepReport
+from llmmap.simulate.skills import (
+    JOINT,
+    SKILL_ARGS,
+    Grip,
+    Hands,
+    Move,
+    Wait,
+    idle,
+    objects_of,
+    skill_for,
+)
+from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, build_world
+from llmmap.tasks.model import Task
+
+CONTROL_DT = 0.02  # s: the IK and servo targets are updated at 50 Hz
+SUBSTEPS = 10  # physics steps of 2 ms per control tick
+SETTLE_TOL = 0.006  # m: a hand has arrived when this close to its target ...
+SETTLE_MAX_S = 0.8  # ... or after this long waiting for it
+# A reach failure: the IK's own solution ends further than this from the target.
+REACH_TOL = 0.015  # m
+REACH_ANGLE_TOL = 0.2  # rad
+STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
+SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
+AREAS = ("left_area", "overlap_area", "right_area")
+
+Tick = Callable[[float], None]  # called after every control tick with the simulated time
+
+
+def check_plan(task: Task, plan: ParallelPlan) -> None:
+    """Reject a plan that does not fit the task: unknown skills, objects or points."""
+    scene = task.scene
+    known = {o.name for o in scene.objects} | {p.name for p in scene.points}
+    known |= {spot_name(o.name) for o in scene.objects} | set(AREAS) | set(HANDS)
+    for _, t, action in plan.numbered():
+        if action.action not in SKILL_ARGS:
+            raise InputError(f"step {t + 1}: {action.action!r} is not a skill of the domain")
+        if len(action.args) != SKILL_ARGS[action.action]:
+            raise InputError(f"step {t + 1}: {action} needs {SKILL_ARGS[action.action]} arguments")
+        for arg in action.args:
+            if arg not in known:
+                raise InputError(
+                    f"step {t + 1}: {action} names {arg!r}, which {task.family} seed "
+                    f"{task.seed} does not have (a plan for another task?)"
+                )
+
+
+@dataclass
+class _Motion:
+    """A motion of one hand under way."""
+
+    spec: Move | Grip | Wait
+    start_s: float
+    settling_since: float | None = None
+
+
+class Runner:
+    def __init__(self, task: Task) -> None:
+        self.task = task
+        self.world = build_world(task.scene)
+        self.ik = DualArmIK(task.scene)
+        m = self.world.model
+        self.arm_actuators = {
+            hand: [m.actuator(f"{hand}/panda0_joint{i}").id for i in range(1, 8)] for hand in HANDS
+        }
+        self.finger_actuators = {
+            hand: [
+                m.actuator(f"{hand}/{n}").id
+                for n in ("r_gripper_finger_joint", "l_gripper_finger_joint")
+            ]
+            for hand in HANDS
+        }
+        self._start_arms()
+        self.rest = {hand: self.ik.site_pose(hand) for hand in HANDS}
+        self.hands = Hands(self.world, task.scene, dict(self.rest))
+        self.owner = self._geom_owners()
+        self.time_s = 0.0
+
+    def _start_arms(self) -> None:
+        m, d = self.world.model, self.world.data
+        for hand in HANDS:
+            q = self.ik.arm_q(hand)
+            for joint, value in zip(ARM_JOINTS, q, strict=True):
+                d.qpos[m.joint(f"{hand}/{joint}").qposadr[0]] = value
+            for joint in FINGER_JOINTS:
+                d.qpos[m.joint(f"{hand}/{joint}").qposadr[0]] = 0.04
+        mujoco.mj_forward(m, d)
+
+    def _geom_owners(self) -> np.ndarray:
+        """Per geom: 1 left arm, 2 right arm, 10 + k the k-th object, 0 anything else."""
+        m = self.world.model
+        owner = np.zeros(m.ngeom, dtype=int)
+        names = [o.name for o in self.task.scene.objects]
+        for g in range(m.ngeom):
+            body = m.body(m.geom_bodyid[g]).name
+            for k, hand in enumerate(HANDS):
+                if body.startswith(f"{hand}/"):
+                    owner[g] = k + 1
+            if body in names:
+                owner[g] = 10 + names.index(body)
+        return owner
+
+    # ---- one control tick ---------------------------------------------------------------
+
+    def _targets(self, motions: dict[str, _Motion | None]) -> dict[str, Pose]:
+        targets = {}
+        for hand in HANDS:
+            motion = motions[hand]
+            if motion is not None and isinstance(motion.spec, Move):
+                targets[hand] = _along(motion, self.time_s)
+            else:
+                targets[hand] = self.hands.reference[hand]
+        return targets
+
+    def _tick(self, targets: dict[str, Pose], contacts: dict[str, int], allowed) -> None:
+        self.ik.step(targets, CONTROL_DT)
+        d = self.world.data
+        for hand in HANDS:
+            d.ctrl[self.arm_actuators[hand]] = self.ik.arm_q(hand)
+            d.ctrl[self.finger_actuators[hand]] = self.hands.opening[hand]
+        arm_arm = unplanned = False
+        for _ in range(SUBSTEPS):
+            mujoco.mj_step(self.world.model, d)
+            if d.ncon:
+                pairs = self.owner[d.contact.geom[: d.ncon]]
+                arm_arm |= bool(np.any((pairs.min(axis=1) == 1) & (pairs.max(axis=1) == 2)))
+                unplanned |= _unplanned(pairs, allowed)
+        contacts["arm_arm"] += arm_arm
+        contacts["arm_object"] += unplanned
+        self.time_s += CONTROL_DT
+
+    # ---- a step -------------------------------------------------------------------------
+
+    def run_step(
+        self, t: int, actions: tuple[PlanAction, ...], on_tick: Tick
+    ) -> tuple[StepReport, list[Failure]]:
+        skills, allowed = {}, {hand: set() for hand in HANDS}
+        names = [o.name for o in self.task.scene.objects]
+        for action in actions:
+            for hand in action.hands if action.action in JOINT else action.hands[:1]:
+                skills[hand] = skill_for(self.hands, action, hand)
+                allowed[hand] |= {10 + names.index(o) for o in objects_of(action)}
+        for hand in HANDS:
+            if hand not in skills:
+                skills[hand] = idle(self.hands, hand, self.rest[hand])
+            hold = self.hands.holds[hand]
+            if hold is not None:
+                allowed[hand].add(10 + names.index(hold.obj))
+        allowed_codes = {k + 1: allowed[hand] for k, hand in enumerate(HANDS)}
+        motions: dict[str, _Motion | None] = {hand: None for hand in HANDS}
+        done = {hand: False for hand in HANDS}
+        contacts = {"arm_arm": 0, "arm_object": 0}
+        failures: list[Failure] = []
+        start = self.time_s
+        while not all(done.values()):
+            for hand in HANDS:
+                while not done[hand] and self._finished(hand, motions[hand], t, failures):
+                    try:
+                        spec = next(skills[hand])
+                    except StopIteration:
+                        done[hand], motions[hand] = True, None
+                        break
+                    motions[hand] = _Motion(spec, self.time_s)
+            if all(done.values()):
+                break
+            self._tick(self._targets(motions), contacts, allowed_codes)
+            on_tick(self.time_s)
+            if self.time_s - start > STEP_LIMIT_S:
+                failures.append(
+                    Failure(step=t + 1, hand="both", kind="stuck", message="the step did not end")
+                )
+                break
+        if contacts["arm_arm"]:
+            hands_at = ", ".join(str(a) for a in actions) or "resting"
+            failures.append(
+                Failure(
+                    step=t + 1,
+                    hand="both",
+                    kind="arm-arm",
+                    message=f"the arms touched for {contacts['arm_arm']} ticks ({hands_at})",
+                )
+            )
+        return StepReport(
+            step=t + 1,
+            actions=tuple(str(a) for a in actions),
+            sim_s=round(self.time_s - start, 3),
+            arm_arm_contacts=contacts["arm_arm"],
+            arm_object_contacts=contacts["arm_object"],
+            reach_failures=sum(f.kind == "reach" for f in failures),
+            failures=tuple(str(f) for f in failures),
+        ), failures
+
+    def _finished(self, hand: str, motion: _Motion | None, t: int, failures: list[Failure]) -> bool:
+        if motion is None:
+            return True
+        elapsed = self.time_s - motion.start_s
+        if elapsed < motion.spec.duration:
+            return False
+        if not isinstance(motion.spec, Move):
+            return True
+        target = motion.spec.target
+        error = float(np.linalg.norm(self.hands.site(hand).position - target.position))
+        if motion.settling_since is None:
+            motion.settling_since = self.time_s
+        if error > SETTLE_TOL and self.time_s - motion.settling_since < SETTLE_MAX_S:
+            return False
+        position_error, angle_error = self.ik.error(hand, target)
+        if position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL:
+            failures.append(
+                Failure(
+                    step=t + 1,
+                    hand=hand,
+                    kind="reach",
+                    message=f"could not reach ({position_error * 100:.1f} cm, "
+                    f"{np.degrees(angle_error):.0f}° off its target at "
+                    f"{_fmt(target.position)})",
+                )
+            )
+        return True
+
+    def settle(self, seconds: float, on_tick: Tick) -> None:
+        contacts = {"arm_arm": 0, "arm_object": 0}
+        for _ in range(round(seconds / CONTROL_DT)):
+            self._tick(dict(self.hands.reference), contacts, {1: set(), 2: set()})
+            on_tick(self.time_s)
+
+    def holders(self) -> dict[str, set[str]]:
+        """Which hands hold each object: a weld on and the fingers touching it."""
+        held: dict[str, set[str]] = {}
+        for hand, hold in self.hands.holds.items():
+            if hold is not None:
+                held.setdefault(hold.obj, set()).add(hand)
+        return held
+
+
+def _fmt(p: np.ndarray) -> str:
+    return "(" + ", ".join(f"{v:.2f}" for v in p) + ")"
+
+
+def _along(motion: _Motion, now: float) -> Pose:
+    """The hand's target on a minimum-jerk straight path from its start to its end."""
+    spec = motion.spec
+    s = min(max((now + CONTROL_DT - motion.start_s) / spec.duration, 0.0), 1.0)
+    s = s * s * s * (10 - 15 * s + 6 * s * s)
+    start = spec.start
+    position = start.position + s * (spec.target.position - start.position)
+    return Pose(position, _slerp(start.rotation, spec.target.rotation, s))
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
+    qa, qb = np.zeros(4), np.zeros(4)
+    mujoco.mju_mat2Quat(qa, a.flatten())
+    mujoco.mju_mat2Quat(qb, b.flatten())
+    if np.dot(qa, qb) < 0:
+        qb = -qb
+    angle = np.arccos(np.clip(np.dot(qa, qb), -1, 1))
+    if angle < 1e-6:
+        q = qb
+    else:
+        q = (np.sin((1 - s) * angle) * qa + np.sin(s * angle) * qb) / np.sin(angle)
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, q / np.linalg.norm(q))
+    return mat.reshape(3, 3)
+
+
+def _unplanned(pairs: np.ndarray, allowed: dict[int, set[int]]) -> bool:
+    for a, b in pairs:
+        for arm, other in ((a, b), (b, a)):
+            if arm in (1, 2) and other >= 10 and other not in allowed[arm]:
+                return True
+    return False
+
+
+class RenderOptions(Frozen):
+    out_dir: str
+    width: int = 320
+    height: int = 240
+    fps: float = 25
+
+
+def simulate(
+    task: Task,
+    plan: ParallelPlan,
+    render: RenderOptions | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SimReport:
+    """Run the plan in physics and judge its true goal from the poses at the end.
+
+    With `render`, write plan.mp4, plan.gif and keyframes.png into its folder; `progress` is
+    called with (steps done, steps) as the run goes."""
+    check_plan(task, plan)
+    started = time.perf_counter()
+    runner = Runner(task)
+    recorder = None
+    if render is not None:
+        from llmmap.simulate.render import Recorder
+
+        size = (render.width, render.height)
+        recorder = Recorder(runner.world.model, runner.world.data, size, render.fps)
+    tick = recorder.on_tick if recorder else (lambda _s: None)
+    try:
+        report = _run(runner, task, plan, tick, recorder, progress)
+        files = recorder.write(Path(render.out_dir)) if recorder else {}
+    finally:
+        if recorder:
+            recorder.close()
+    return report.model_copy(
+        update={"wall_s": round(time.perf_counter() - started, 3), "files": files}
+    )
+
+
+def _run(
+    runner: Runner, task: Task, plan: ParallelPlan, tick: Tick, recorder, progress
+) -> SimReport:
+    runner.settle(SETTLE_AT_START_S, tick)
+    steps, failures = [], []
+    dropped: set[str] = set()
+    for t, actions in enumerate(plan.steps):
+        report, step_failures = runner.run_step(t, actions, tick)
+        held = set(runner.holders())
+        for name, why in judge.fallen_or_toppled(runner.world, task, held):
+            if name not in dropped:
+                dropped.add(name)
+                kind = "dropped" if "fell" in why else "toppled"
+                step_failures.append(Failure(step=t + 1, hand="-", kind=kind, message=why))
+        failures += step_failures
+        steps.append(report.model_copy(update={"failures": tuple(str(f) for f in step_failures)}))
+        if recorder is not None:
+            recorder.on_step(t, actions)
+        if progress is not None:
+            progress(t + 1, len(plan.steps))
+    runner.settle(SETTLE_AT_START_S, tick)
+    unmet = judge.unmet_goal(runner.world, task, runner.holders())
+    last = len(plan.steps)
+    failures += [Failure(step=last, hand="-", kind="goal", message=u) for u in unmet]
+    arm_arm = sum(s.arm_arm_contacts for s in steps)
+    reach = sum(s.reach_failures for s in steps)
+    return SimReport(
+        family=task.family,
+        seed=task.seed,
+        success=not unmet and not arm_arm and not reach and not dropped,
+        goal_reached=not unmet,
+        arm_arm_contacts=arm_arm,
+        arm_object_contacts=sum(s.arm_object_contacts for s in steps),
+        reach_failures=reach,
+        dropped=tuple(sorted(dropped)),
+        sim_s=round(runner.time_s, 3),
+        wall_s=0.0,
+        failures=tuple(str(f) for f in failures),
+        steps=tuple(steps),
+    )

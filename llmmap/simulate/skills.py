@@ -1,0 +1,498 @@
+"""Every skill of the bimanual domain as a motion of one hand (or both, for the joint skills).
+
+A skill is a generator: it yields what its hand should do next (a straight move of the hand
+to a pose, a gripper command, a wait), reading the world anew each time it resumes, so a
+move aims at where things are now, not where the plan thought they would be.  The runner
+advances the generators of both hands together, so the actions of a parallel step run at
+the same time.
+
+Positions in a skill are of the "end effector" site between the fingers; an object held by
+a hand moves with it, welded at the pose it had when the fingers closed."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Generator
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from llmmap.errors import InputError
+from llmmap.plan.model import PlanAction
+from llmmap.problem.initial_state import spot_name
+from llmmap.scene.model import PointKind, Scene
+from llmmap.simulate.ik import Pose, rotation_about
+from llmmap.simulate.world import EE_SITE, HANDS, WALL, World, arm_base
+
+# Heights and clearances (metres).
+FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
+GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping
+APPROACH = 0.08  # hand above its grasp pose before going down
+TRAVEL_CLEARANCE = 0.06  # a carried object's bottom above anything it passes over
+HOVER = 0.025  # a carried object's bottom above the surface it is brought to
+RELEASE_GAP = 0.003  # an object's bottom above the surface when the fingers open
+LIFT_AFTER = 0.08  # hand up after letting go
+PUSH_STANDOFF = 0.025  # fingers' distance from the bowl's wall when a push starts
+PUSH_HEIGHT = 0.065  # the site above the table while pushing: fingertips 1.5 cm up
+SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
+# Speeds (m/s) and times (s).
+SPEED_FREE = 0.45
+SPEED_CARRY = 0.3
+SPEED_FINE = 0.12  # going down to grasp, place or release, and pushing
+SPEED_JOINT = 0.15  # two hands carrying one object
+MIN_MOVE_S = 0.15
+GRIP_S = 0.35  # fingers closing or opening
+POUR_TILT = math.radians(105)  # how far a cup is tipped over the other
+POUR_HOLD_S = 1.5  # tipped, while the beads run out
+POUR_OFFSET = 0.045  # the pouring cup's centre beside the target's, before tipping
+FINGER_OPEN = 0.04  # per finger: 8 cm between them
+FINGER_SQUEEZE = 0.006  # closing this far past an object's faces
+CO_HOLD_GAP = 0.03  # the site's distance from the wall before a joint grasp presses in ...
+CO_HOLD_SQUEEZE = 0.012  # ... by this much
+
+
+@dataclass(frozen=True)
+class Move:
+    """The hand goes in a straight line from `start` to `target` in `duration` seconds."""
+
+    start: Pose
+    target: Pose
+    duration: float
+
+
+@dataclass(frozen=True)
+class Grip:
+    """Set both fingers' opening (m from the middle) and give them time to get there."""
+
+    opening: float
+    duration: float = GRIP_S
+
+
+@dataclass(frozen=True)
+class Wait:
+    duration: float
+
+
+Motion = Move | Grip | Wait
+Skill = Generator[Motion, None, None]
+
+
+def top_down(yaw: float) -> np.ndarray:
+    """The hand pointing down, its fingers closing along (-sin yaw, cos yaw, 0)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    columns = np.array([[-c, -s, 0.0], [-s, c, 0.0], [0.0, 0.0, -1.0]])
+    return columns.T
+
+
+@dataclass
+class Hold:
+    """A hand's grasp: the object it holds and the object's pose in the hand's frame."""
+
+    obj: str
+    offset_pos: np.ndarray
+    offset_rot: np.ndarray
+
+
+@dataclass
+class Hands:
+    """What the skills share: the world, the scene, and each hand's grasp and reference pose."""
+
+    world: World
+    scene: Scene
+    reference: dict[str, Pose]  # where the IK is taking each hand
+    holds: dict[str, Hold | None] = field(default_factory=lambda: {h: None for h in HANDS})
+    opening: dict[str, float] = field(default_factory=lambda: {h: FINGER_OPEN for h in HANDS})
+    touching: dict[str, set[str]] = field(default_factory=lambda: {h: set() for h in HANDS})
+
+    # ---- where things are -------------------------------------------------------------
+
+    def site(self, hand: str) -> Pose:
+        d, m = self.world.data, self.world.model
+        sid = m.site(f"{hand}/{EE_SITE}").id
+        return Pose(d.site_xpos[sid].copy(), d.site_xmat[sid].reshape(3, 3).copy())
+
+    def object_pose(self, name: str) -> Pose:
+        pos, rot = self.world.pose(name)
+        return Pose(pos, rot)
+
+    def top(self, name: str) -> float:
+        return float(self.world.pose(name)[0][2] + self.world.shapes[name].height)
+
+    def point_surface(self, point: str) -> tuple[np.ndarray, bool]:
+        """Where a point is, and whether things rest there (False: held in the air there)."""
+        for obj in self.scene.objects:
+            if point == spot_name(obj.name):
+                p = obj.position
+                return np.array([p.x, p.y, p.z]), True
+        try:
+            scene_point = self.scene.point(point)
+        except KeyError:
+            raise InputError(f"the plan names point {point!r}, which the scene lacks") from None
+        p = scene_point.position
+        return np.array([p.x, p.y, p.z]), scene_point.kind != PointKind.SERVE
+
+    def free_slot(self, point: np.ndarray, moving: str) -> np.ndarray:
+        """The point itself, or beside it when something already rests there."""
+        others = [
+            self.world.pose(o.name)[0][:2]
+            for o in self.scene.objects
+            if o.name != moving and not self.is_held(o.name)
+        ]
+        for k in range(7):
+            offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1)
+            spot = point + np.array([0.0, offset, 0.0])
+            if all(np.linalg.norm(spot[:2] - o) >= SLOT_GAP * 0.9 for o in others):
+                return spot
+        return point
+
+    def is_held(self, name: str) -> bool:
+        return any(h is not None and h.obj == name for h in self.holds.values())
+
+    # ---- grasping ---------------------------------------------------------------------
+
+    def weld(self, hand: str, name: str) -> None:
+        """Switch the hand's weld to the object on at their present relative pose."""
+        m, d = self.world.model, self.world.data
+        eq = self.world.welds[(hand, name)]
+        b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
+        x1, r1 = d.xpos[b1], d.xmat[b1].reshape(3, 3)
+        inverse, relative = np.zeros(4), np.zeros(4)
+        mujoco.mju_negQuat(inverse, d.xquat[b1])
+        mujoco.mju_mulQuat(relative, inverse, d.xquat[b2])
+        m.eq_data[eq, 0:3] = 0.0  # anchor
+        m.eq_data[eq, 3:6] = r1.T @ (d.xpos[b2] - x1)
+        m.eq_data[eq, 6:10] = relative
+        d.eq_active[eq] = 1
+        site, obj = self.site(hand), self.object_pose(name)
+        self.holds[hand] = Hold(
+            name,
+            site.rotation.T @ (obj.position - site.position),
+            site.rotation.T @ obj.rotation,
+        )
+
+    def unweld(self, hand: str) -> None:
+        hold = self.holds[hand]
+        if hold is not None:
+            self.world.data.eq_active[self.world.welds[(hand, hold.obj)]] = 0
+        self.holds[hand] = None
+
+    def hand_for_object(self, hand: str, target: Pose) -> Pose:
+        """The hand pose that puts the held object at `target`."""
+        hold = self.holds[hand]
+        assert hold is not None
+        rotation = target.rotation @ hold.offset_rot.T
+        return Pose(target.position - rotation @ hold.offset_pos, rotation)
+
+    # ---- building motions -------------------------------------------------------------
+
+    def move(self, hand: str, target: Pose, speed: float) -> Move:
+        start = self.reference[hand]
+        distance = float(np.linalg.norm(target.position - start.position))
+        angle = _angle(start.rotation, target.rotation)
+        duration = max(distance / speed, angle / 1.5, MIN_MOVE_S)
+        self.reference[hand] = target
+        return Move(start, target, duration)
+
+    def carry(self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY) -> Skill:
+        """Lift the held object clear, go over the goal and down to it, upright."""
+        hold = self.holds[hand]
+        assert hold is not None
+        now = self.object_pose(hold.obj)
+        upright = _upright(now.rotation)
+        clear = max(
+            now.position[2], bottom[2], self._highest_between(now.position, bottom, hold.obj)
+        )
+        clear += TRAVEL_CLEARANCE
+        if np.linalg.norm(now.position[:2] - bottom[:2]) < 0.02:  # already over it
+            clear = bottom[2]
+        for position in (
+            np.array([now.position[0], now.position[1], clear]),
+            np.array([bottom[0], bottom[1], clear]),
+            bottom,
+        ):
+            if np.linalg.norm(position - self.reference_object(hand)) > 1e-3:
+                yield self.move(hand, self.hand_for_object(hand, Pose(position, upright)), speed)
+
+    def reference_object(self, hand: str) -> np.ndarray:
+        """Where the held object will be when the hand reaches its reference pose."""
+        hold = self.holds[hand]
+        ref = self.reference[hand]
+        return ref.position + ref.rotation @ hold.offset_pos
+
+    def _highest_between(self, a: np.ndarray, b: np.ndarray, moving: str) -> float:
+        """The top of the highest object near the straight line between a and b."""
+        top = self.scene.table.height
+        for obj in self.scene.objects:
+            if obj.name == moving or self.is_held(obj.name):
+                continue
+            p = self.world.pose(obj.name)[0]
+            if _distance_to_segment(p[:2], a[:2], b[:2]) < 0.12:
+                top = max(top, self.top(obj.name))
+        return top
+
+    def natural_yaw(self, hand: str, at: np.ndarray) -> float:
+        """The yaw at which the fingers close across the arm's reach: easiest on the wrist."""
+        d = at[:2] - arm_base(self.scene, hand)[:2]
+        return math.atan2(d[1], d[0])
+
+
+def _angle(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.arccos(np.clip((np.trace(a.T @ b) - 1) / 2, -1, 1)))
+
+
+def _upright(rotation: np.ndarray) -> np.ndarray:
+    """The same heading, tilt removed: what a carried object is brought back to."""
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    return rotation_about(np.array([0.0, 0.0, 1.0]), yaw)
+
+
+def _distance_to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = 0.0 if not ab.any() else float(np.clip(np.dot(p - a, ab) / np.dot(ab, ab), 0, 1))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
+    """Blocks are held across two faces, the banana across its length, round things anyhow."""
+    natural = hands.natural_yaw(hand, at)
+    obj = hands.scene.object(name)
+    rotation = hands.world.pose(name)[1]
+    heading = math.atan2(rotation[1, 0], rotation[0, 0])
+    if obj.kind == "block":
+        quarter = math.pi / 2
+        return heading + quarter * round((natural - heading) / quarter)
+    if "banana" in name:  # lying along its x axis: fingers close along its y axis
+        half = math.pi
+        return heading + half * round((natural - heading) / half)
+    return natural
+
+
+# ---- the skills ---------------------------------------------------------------------------
+
+
+def grasp(hands: Hands, hand: str, name: str) -> Skill:
+    obj = hands.object_pose(name)
+    shape = hands.world.shapes[name]
+    at = obj.position + np.array([0, 0, GRIP_ABOVE_BOTTOM + FINGER_REACH])
+    rotation = top_down(_grasp_yaw(hands, hand, name, at))
+    yield Grip(FINGER_OPEN, 0.0)
+    hands.opening[hand] = FINGER_OPEN
+    yield hands.move(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), SPEED_FREE)
+    yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
+    hands.touching[hand].add(name)
+    hands.opening[hand] = max(shape.radius - FINGER_SQUEEZE, 0.0)
+    yield Grip(hands.opening[hand])
+    hands.weld(hand, name)
+    yield hands.move(hand, Pose(at + [0, 0, LIFT_AFTER], rotation), SPEED_FINE)
+
+
+def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
+    surface, rests = hands.point_surface(point)
+    if rests:
+        bottom = hands.free_slot(surface, name) + [0, 0, HOVER]
+    else:  # held out in the air, e.g. served: the object's middle at the point
+        bottom = surface - [0, 0, hands.world.shapes[name].height / 2]
+    yield from hands.carry(hand, bottom)
+
+
+def release(hands: Hands, hand: str, name: str) -> Skill:
+    at = hands.object_pose(name).position
+    bottom = np.array([at[0], at[1], _surface_below(hands, name, at) + RELEASE_GAP])
+    yield from _let_go(hands, hand, name, bottom)
+
+
+def _surface_below(hands: Hands, name: str, at: np.ndarray) -> float:
+    """The top of whatever is right under the object: the table, the tray, the box, a block."""
+    top = hands.scene.table.height
+    for point in hands.scene.points:
+        if point.kind in (PointKind.TRAY, PointKind.STORE):
+            p = point.position
+            if abs(at[0] - p.x) < 0.1 and abs(at[1] - p.y) < 0.1:
+                top = max(top, p.z)
+    for obj in hands.scene.objects:
+        if obj.name == name or hands.is_held(obj.name):
+            continue
+        p = hands.world.pose(obj.name)[0]
+        if np.linalg.norm(p[:2] - at[:2]) < hands.world.shapes[obj.name].radius:
+            top = max(top, hands.top(obj.name))
+    return top
+
+
+def move_above(hands: Hands, hand: str, name: str, below: str) -> Skill:
+    base = hands.world.pose(below)[0]
+    yield from hands.carry(hand, np.array([base[0], base[1], hands.top(below) + HOVER]))
+
+
+def place(hands: Hands, hand: str, name: str, below: str) -> Skill:
+    base = hands.world.pose(below)[0]
+    bottom = np.array([base[0], base[1], hands.top(below) + RELEASE_GAP])
+    yield from _let_go(hands, hand, name, bottom)
+
+
+def place_in(hands: Hands, hand: str, name: str, container: str) -> Skill:
+    base = hands.world.pose(container)[0]
+    # Down into the container, but not lower than its rim minus the object's own height.
+    floor = base[2] + WALL + 0.01
+    bottom = np.array([base[0], base[1], floor])
+    yield from _let_go(hands, hand, name, bottom)
+
+
+def _let_go(hands: Hands, hand: str, name: str, bottom: np.ndarray) -> Skill:
+    upright = _upright(hands.object_pose(name).rotation)
+    yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, upright)), SPEED_FINE)
+    hands.unweld(hand)
+    hands.opening[hand] = FINGER_OPEN
+    yield Grip(FINGER_OPEN)
+    ref = hands.reference[hand]
+    yield hands.move(hand, Pose(ref.position + [0, 0, LIFT_AFTER], ref.rotation), SPEED_FINE)
+    hands.touching[hand].discard(name)
+
+
+def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
+    """Slide a bulky object along the table with the closed fingers behind it."""
+    start = hands.world.pose(name)[0]
+    goal, _ = hands.point_surface(point)
+    direction = goal[:2] - start[:2]
+    length = float(np.linalg.norm(direction))
+    if length < 1e-3:
+        return
+    d = np.array([*(direction / length), 0.0])
+    standoff = hands.world.shapes[name].radius + PUSH_STANDOFF
+    z = hands.scene.table.height + PUSH_HEIGHT
+    rotation = top_down(math.atan2(d[1], d[0]))  # the fingers side by side across the push
+    behind = np.array([start[0], start[1], z]) - d * standoff
+    yield Grip(0.0, 0.0)
+    hands.opening[hand] = 0.0
+    yield hands.move(hand, Pose(behind + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
+    hands.touching[hand].add(name)
+    end = np.array([goal[0], goal[1], z]) - d * (standoff - PUSH_STANDOFF)
+    yield hands.move(hand, Pose(end, rotation), SPEED_FINE)
+    yield hands.move(hand, Pose(end - d * 0.03, rotation), SPEED_FINE)
+    hands.touching[hand].discard(name)
+    ref = hands.reference[hand]
+    yield hands.move(hand, Pose(ref.position + [0, 0, APPROACH], rotation), SPEED_FINE)
+
+
+def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
+    """Hold the cup beside and above the other, tip it over it, wait, tip it back.
+
+    The cup tips about the axis the fingers close along, which the wrist turns about most
+    easily, with its mouth away from the arm's base: the cup waits on the base's side."""
+    cup = hands.object_pose(name)
+    start = cup.position.copy()
+    other = hands.world.pose(target)[0]
+    closing = hands.reference[hand].rotation[:, 1]
+    axis = np.array([closing[0], closing[1], 0.0])
+    axis /= np.linalg.norm(axis) or 1.0
+    u = np.cross([0.0, 0.0, 1.0], axis)  # horizontal, across the tipping axis
+    if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
+        u, axis = -u, -axis
+    shape = hands.world.shapes[name]
+    above = other + u * POUR_OFFSET
+    above[2] = hands.top(target) + 0.03
+    yield from hands.carry(hand, above)
+    upright = _upright(cup.rotation)
+    pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
+    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.
+    tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), POUR_TILT)
+    bottom = pivot + tipped @ (above - pivot)
+    yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, tipped @ upright)), 0.2)
+    yield Wait(POUR_HOLD_S)
+    yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2)
+    yield from hands.carry(hand, start)
+
+
+def co_hold(hands: Hands, hand: str, name: str) -> Skill:
+    """One hand's half of a joint grasp: pressed against the wall on its own side (left: +y).
+
+    The fingers point down beside the wall, closed, and the hand's narrow side faces the
+    object, so the two hands stay a hand's depth apart; the welds then hold the squeeze."""
+    obj = hands.object_pose(name)
+    shape = hands.world.shapes[name]
+    side = 1.0 if hand == "left" else -1.0
+    outside = np.array([0.0, side * (shape.radius + CO_HOLD_GAP), 0.0])
+    at = obj.position + outside + [0, 0, shape.height / 2 + FINGER_REACH]
+    rotation = top_down(math.pi / 2)  # fingers close along x: the hand lies along the wall
+    yield Grip(0.0, 0.0)
+    hands.opening[hand] = 0.0
+    yield hands.move(hand, Pose(at + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
+    hands.touching[hand].add(name)
+    squeeze = at - [0, side * CO_HOLD_SQUEEZE, 0]
+    yield hands.move(hand, Pose(squeeze, rotation), SPEED_FINE)
+    hands.weld(hand, name)
+
+
+def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
+    """One hand's half of a joint carry: both compute the same path of the object."""
+    surface, rests = hands.point_surface(point)
+    height = hands.world.shapes[name].height
+    bottom = surface + [0, 0, HOVER] if rests else surface - [0, 0, height / 2]
+    yield from hands.carry(hand, bottom, SPEED_JOINT)
+
+
+def idle(hands: Hands, hand: str, rest: Pose) -> Skill:
+    """A hand with nothing to do goes back to rest, unless it holds something."""
+    if hands.holds[hand] is not None:
+        return
+    if np.linalg.norm(hands.reference[hand].position - rest.position) > 0.02:
+        ref = hands.reference[hand]
+        if ref.position[2] < rest.position[2] - 0.1:
+            yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
+        yield hands.move(hand, rest, SPEED_FREE)
+
+
+# ---- which motion an action is ------------------------------------------------------------
+
+# Argument positions of the object (and of the second object or point) of each skill.
+SKILL_ARGS = {
+    "grasp": 4,
+    "move_to": 6,
+    "release": 4,
+    "push": 6,
+    "pour": 4,
+    "move_above": 6,
+    "place": 4,
+    "place_in": 4,
+    "co_hold": 3,
+    "co_move_to": 5,
+}
+JOINT = ("co_hold", "co_move_to")
+
+
+def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
+    a = action.args
+    match action.action:
+        case "grasp":
+            return grasp(hands, hand, a[1])
+        case "move_to":
+            return move_to(hands, hand, a[1], a[4])
+        case "release":
+            return release(hands, hand, a[1])
+        case "push":
+            return push(hands, hand, a[1], a[4])
+        case "pour":
+            return pour(hands, hand, a[1], a[2])
+        case "move_above":
+            return move_above(hands, hand, a[1], a[2])
+        case "place":
+            return place(hands, hand, a[1], a[2])
+        case "place_in":
+            return place_in(hands, hand, a[1], a[2])
+        case "co_hold":
+            return co_hold(hands, hand, a[0])
+        case "co_move_to":
+            return co_move_to(hands, hand, a[0], a[3])
+    raise InputError(f"the plan has an action {action.action!r} that the domain lacks")
+
+
+def objects_of(action: PlanAction) -> tuple[str, ...]:
+    """The objects an action may touch: contact with anything else is unplanned."""
+    a = action.args
+    if action.action in JOINT:
+        return (a[0],)
+    if action.action in ("pour", "move_above", "place", "place_in"):
+        return (a[1], a[2])
+    return (a[1],)
