@@ -10,6 +10,9 @@ import importlib.util
 from types import ModuleType
 
 from llmmap.errors import SimulatorMissing
+from llmmap.simulate.render import gl_backend
+
+gl_backend()  # before anything imports mujoco, which fixes its GL backend on import
 
 PIP_SIM = "pip install 'llmmap[sim]'"
 NEEDED = ("mujoco", "mink", "gymnasium_robotics")
@@ -18,15 +21,12 @@ RENDER_NEEDS = ("imageio", "imageio_ffmpeg", "PIL")
 
 def simulator(render: bool = False) -> ModuleType:
     """Return the runner module once what it needs is there; choose the headless GL first."""
-    from llmmap.simulate.render import gl_backend
-
     needed = NEEDED + (RENDER_NEEDS if render else ())
     missing = [name for name in needed if importlib.util.find_spec(name) is None]
     if missing:
         raise SimulatorMissing(
             f"the simulator needs {', '.join(missing)}, which is not installed: {PIP_SIM}"
         )
-    gl_backend()
     from llmmap.simulate import runner
 
     return runner

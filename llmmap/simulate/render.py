@@ -11,6 +11,8 @@ import ctypes.util
 import os
 from pathlib import Path
 
+import numpy as np
+
 from llmmap.errors import SimulatorMissing
 
 CAMERA_LOOKAT = (0.62, 0.0, 0.88)
@@ -61,6 +63,19 @@ class Recorder:
     def frame(self):
         self.renderer.update_scene(self.data, self.camera)
         return self.renderer.render().copy()
+
+    def visible_share(self, geom: str) -> float:
+        """The share of the picture a geom covers: what the camera sees of it."""
+        mujoco = self._mujoco
+        gid = mujoco.mj_name2id(self.renderer.model, mujoco.mjtObj.mjOBJ_GEOM, geom)
+        self.renderer.enable_segmentation_rendering()
+        try:
+            self.renderer.update_scene(self.data, self.camera)
+            ids = self.renderer.render()
+        finally:
+            self.renderer.disable_segmentation_rendering()
+        is_geom = ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
+        return float(np.mean(is_geom & (ids[..., 0] == gid)))
 
     def on_tick(self, time_s: float) -> None:
         if time_s + 1e-9 >= self._next_s:

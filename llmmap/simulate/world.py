@@ -222,6 +222,7 @@ def _add_object(world: mujoco.MjSpec, obj: SceneObject) -> Shape:
     rgba = _rgba(obj)
     if obj.kind == "block":
         body.add_geom(
+            name=obj.name,
             type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[BLOCK_SIZE / 2] * 3,
             pos=[0, 0, BLOCK_SIZE / 2],
