@@ -69,6 +69,7 @@ class Settings(Frozen):
     max_repairs: int = DEFAULT_MAX_REPAIRS
     llm_mode: WriterMode = WriterMode.PROBLEM
     constrain: Constrain = "auto"
+    execute: Literal["symbolic", "sim"] = "symbolic"  # sim: also run each plan in physics
 
 
 class Manifest(Frozen):
@@ -165,6 +166,7 @@ def run_instance(job: Job) -> Outcome:
         )
     calls = _calls(run.attempts)
     report = run.report
+    simulated = _simulated(run, job.instance) if job.settings.execute == "sim" else {}
     return Outcome(
         record=_record(
             job,
@@ -179,9 +181,26 @@ def run_instance(job: Job) -> Outcome:
             actions=len(run.plan.actions),
             makespan_optimal=run.plan.stats.makespan_optimal,
             attempts=len(run.attempts),
+            **simulated,
         ),
         calls=calls,
     )
+
+
+def _simulated(run: PlanningRun, instance: Instance) -> dict[str, object]:
+    """The simulator's verdict on the plan (no pictures), as the record's sim_ fields."""
+    from llmmap.simulate import simulator
+
+    try:
+        report = simulator().simulate(generate(instance.family, instance.seed), run.plan)
+    except LlmmapError as e:
+        return {"sim_success": False, "sim_failure": _one_line(e)}
+    return {
+        "sim_success": report.success,
+        "sim_failure": _one_line(report.failures[0]) if report.failures else None,
+        "sim_arm_arm_contacts": report.arm_arm_contacts,
+        "sim_s": report.sim_s,
+    }
 
 
 def _run(task: Task, job: Job) -> PlanningRun:

@@ -56,7 +56,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         max_repairs=args.max_repairs,
         llm_mode=args.llm_mode,
         constrain=args.llm_constrain,
+        execute=args.execute,
     )
+    if args.execute == "sim":
+        from llmmap.simulate import simulator
+
+        simulator()  # a missing extra stops the bench now, not once per instance
     executor = make_executor(args.executor, args.jobs, args.ray_address)
     try:
         run = bench(args.out, todo, settings, llm, executor, args.resume, err, retry)
@@ -145,6 +150,13 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         default=1,
         metavar="N",
         help="instances at once: worker processes, or tasks in flight on Ray (default 1)",
+    )
+    p.add_argument(
+        "--execute",
+        choices=("symbolic", "sim"),
+        default="symbolic",
+        help="sim: also run every plan on the simulated arms and record its verdict beside "
+        "the executor's (needs llmmap[sim]; default %(default)s)",
     )
     p.add_argument("--executor", choices=EXECUTORS, default="local", help="default local")
     p.add_argument(

@@ -160,6 +160,17 @@ def success_rates(records: Sequence[InstanceRecord]) -> list[RateCell]:
     ]
 
 
+def sim_success_rates(records: Sequence[InstanceRecord]) -> list[RateCell]:
+    """Success on the simulated arms, over the records that were simulated."""
+    simulated = [r for r in records if r.sim_success is not None]
+    return [
+        RateCell(
+            competitor=c, family=f, rate=Rate(successes=sum(r.sim_success for r in rs), n=len(rs))
+        )
+        for (c, f), rs in _by_cell(simulated).items()
+    ]
+
+
 def planning_times(records: Sequence[InstanceRecord]) -> list[TimeCell]:
     cells = []
     for (c, f), rs in _by_cell(records).items():

@@ -53,6 +53,7 @@ class Metrics(Frozen):
     store: str
     records: int
     success: tuple[m.RateCell, ...]
+    sim_success: tuple[m.RateCell, ...] = ()  # with `bench --execute sim`
     times: tuple[m.TimeCell, ...]
     debits: tuple[m.Debit, ...]
     reductions: tuple[m.Reduction, ...]
@@ -64,6 +65,7 @@ def compute(root: str | Path, records: Sequence[InstanceRecord]) -> Metrics:
         store=str(root),
         records=len(records),
         success=tuple(m.success_rates(records)),
+        sim_success=tuple(m.sim_success_rates(records)),
         times=tuple(m.planning_times(records)),
         debits=tuple(m.group_debits(records)),
         reductions=tuple(m.reductions(records)),
@@ -110,6 +112,25 @@ def success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence
         title="Success rate (%) (Table IV)",
         note="A run succeeds when the executor, running its plan from the true scene, "
         "reaches the true goal.",
+        header=("Method (model)", *map(title, fams)),
+        rows=tuple(rows),
+    )
+
+
+def sim_success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence[str]) -> Grid:
+    cells = {(c.competitor, c.family): c.rate for c in metrics.sim_success}
+    rows = [
+        (
+            comp.label,
+            *(f"{r} ({r.successes}/{r.n})" if (r := cells.get((comp, f))) else "–" for f in fams),
+        )
+        for comp in comps
+    ]
+    return Grid(
+        title="Success rate on the simulated arms (%)",
+        note="The same plans run on two Franka Panda arms in MuJoCo (`--execute sim`): the "
+        "true goal judged from the objects' poses, with no arm-arm contact, reach failure or "
+        "dropped object. Out of the plans that were simulated.",
         header=("Method (model)", *map(title, fams)),
         rows=tuple(rows),
     )
@@ -436,6 +457,7 @@ def write_report(root: str | Path, out: str | Path) -> Written:
     items: list[Grid | Figured | None] = [
         time_grid(metrics, comps, fams),
         success_grid(metrics, comps, fams),
+        sim_success_grid(metrics, comps, fams) if metrics.sim_success else None,
         debit_grid(metrics, comps, fams),
         _save(
             debit_figure(metrics, comps, fams),
@@ -508,11 +530,17 @@ def summary_tables(records: Sequence[InstanceRecord]) -> tuple[Table, Table]:
     """The bench's closing tables, as in the paper: success rate, then planning time."""
     fams, comps = m.families(records), m.competitors(records)
     rates = {(c.competitor, c.family): c.rate for c in m.success_rates(records)}
+    simulated = {(c.competitor, c.family): c.rate for c in m.sim_success_rates(records)}
     times = {(c.competitor, c.family): c.total for c in m.planning_times(records)}
     success = Table("method (model)", *map(title, fams), title="success rate (%) (runs)")
     timing = Table("method (model)", *map(title, fams), title="planning time (s), mean ± std")
     for comp in comps:
         cells = [rates.get((comp, f)) for f in fams]
         success.add_row(comp.label, *("–" if r is None else f"{r} ({r.n})" for r in cells))
+        if any((comp, f) in simulated for f in fams):
+            sims = [simulated.get((comp, f)) for f in fams]
+            success.add_row(
+                f"{comp.label}, simulated", *("–" if r is None else f"{r} ({r.n})" for r in sims)
+            )
         timing.add_row(comp.label, *(_cell(times.get((comp, f))) for f in fams))
     return success, timing

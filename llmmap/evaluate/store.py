@@ -78,6 +78,12 @@ class InstanceRecord(Frozen):
     attempts: int = 0  # LLM requests (1 + repairs); 0 for the builtin writer
     prompt_tokens: int | None = None  # None: no call reported its token counts
     completion_tokens: int | None = None
+    # With `bench --execute sim`: the simulator's verdict beside the executor's (None: not
+    # simulated, e.g. no plan); `success` stays the executor's.
+    sim_success: bool | None = None
+    sim_failure: str | None = None  # the first failure line of the simulator's report
+    sim_arm_arm_contacts: int | None = None
+    sim_s: float | None = None  # simulated seconds the plan took
     log: str | None = None  # path of the instance's call log, relative to the store
     worker: str = ""  # host:pid that ran it
     finished: str = ""  # ISO 8601, UTC
