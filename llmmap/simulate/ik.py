@@ -17,11 +17,18 @@ from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arms_only_model
 
 # Franka Panda joint speed limits (rad/s), from its datasheet.
 JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
-# A ready pose: elbow up, hand pointing down in front of the base.
-HOME = np.array([0.0, -0.6, 0.0, -2.4, 0.0, 1.8, 0.785])
+# The left arm's ready pose: elbow up and out, hand pointing down in front of the base,
+# well inside the joint limits.  Found by solving the IK from random starts for a hand over
+# the middle of the left half of the table and keeping the solution farthest from the limits:
+# from it the differential IK reaches 74 of 80 test points over the table (the Panda's
+# zero pose, or its usual ready pose in these assets, reach about 51).
+HOME_LEFT = np.array([0.398, -0.877, -0.852, -2.759, -0.684, 0.417, -2.592])
+# The right arm mirrors it in the x-z plane: the joints about vertical axes change sign.
+MIRROR = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+HOME = {"left": HOME_LEFT, "right": HOME_LEFT * MIRROR}
 POSITION_COST = 1.0
 ORIENTATION_COST = 0.5  # metres matter more than a few degrees of wrist
-POSTURE_COST = 1e-3  # keeps the redundant elbow near the ready pose
+POSTURE_COST = 1e-2  # keeps the redundant elbow near the ready pose
 SOLVER = "daqp"
 DAMPING = 1e-3
 # The hand points down and closes along the world's y axis: x = -x_world, y = y_world, z = -z.
@@ -49,7 +56,7 @@ class DualArmIK:
                 "site",
                 position_cost=POSITION_COST,
                 orientation_cost=ORIENTATION_COST,
-                lm_damping=1.0,
+                lm_damping=0.01,
             )
             for hand in HANDS
         }
@@ -66,7 +73,7 @@ class DualArmIK:
         }
         q = self.model.qpos0.copy()
         for hand in HANDS:
-            q[self.qpos_index[hand]] = HOME
+            q[self.qpos_index[hand]] = HOME[hand]
         self.configuration.update(q)
         self.posture.set_target(q)
 
@@ -83,9 +90,12 @@ class DualArmIK:
         for hand in HANDS:
             self.frames[hand].set_target(targets[hand].se3())
         tasks = [*self.frames.values(), self.posture]
-        velocity = mink.solve_ik(
-            self.configuration, tasks, dt, SOLVER, damping=DAMPING, limits=self.limits
-        )
+        try:
+            velocity = mink.solve_ik(
+                self.configuration, tasks, dt, SOLVER, damping=DAMPING, limits=self.limits
+            )
+        except mink.NoSolutionFound:  # limits that cannot all hold this tick: stay put
+            return
         self.configuration.integrate_inplace(velocity, dt)
 
     def error(self, hand: str, target: Pose) -> tuple[float, float]:

@@ -28,6 +28,9 @@ class StepReport(Frozen):
     arm_arm_contacts: int  # control ticks (20 ms) with the two arms touching
     arm_object_contacts: int  # ticks with an arm touching an object its action does not name
     reach_failures: int
+    # The least y of the left hand minus y of the right hand during the step (negative: the
+    # hands crossed): what clearance between the hands kept the arms apart.
+    hands_gap_y: float = 0.0
     failures: tuple[str, ...] = ()
 
 

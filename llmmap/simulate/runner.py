@@ -94,7 +94,9 @@ class Runner:
         }
         self._start_arms()
         self.rest = {hand: self.ik.site_pose(hand) for hand in HANDS}
-        self.hands = Hands(self.world, task.scene, dict(self.rest))
+        self.hands = Hands(
+            self.world, task.scene, dict(self.rest), wrist=lambda hand: self.ik.arm_q(hand)[-1]
+        )
         self.owner = self._geom_owners()
         self.time_s = 0.0
 
@@ -149,6 +151,8 @@ class Runner:
                 unplanned |= _unplanned(pairs, allowed)
         contacts["arm_arm"] += arm_arm
         contacts["arm_object"] += unplanned
+        gap = self.hands.site("left").position[1] - self.hands.site("right").position[1]
+        contacts["gap"] = min(contacts.get("gap", gap), gap)
         self.time_s += CONTROL_DT
 
     # ---- a step -------------------------------------------------------------------------
@@ -209,6 +213,7 @@ class Runner:
             arm_arm_contacts=contacts["arm_arm"],
             arm_object_contacts=contacts["arm_object"],
             reach_failures=sum(f.kind == "reach" for f in failures),
+            hands_gap_y=round(float(contacts.get("gap", 0.0)), 4),
             failures=tuple(str(f) for f in failures),
         ), failures
 

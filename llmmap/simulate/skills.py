@@ -12,7 +12,7 @@ a hand moves with it, welded at the pose it had when the fingers closed."""
 from __future__ import annotations
 
 import math
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 
 import mujoco
@@ -104,6 +104,7 @@ class Hands:
     holds: dict[str, Hold | None] = field(default_factory=lambda: {h: None for h in HANDS})
     opening: dict[str, float] = field(default_factory=lambda: {h: FINGER_OPEN for h in HANDS})
     touching: dict[str, set[str]] = field(default_factory=lambda: {h: set() for h in HANDS})
+    wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
 
     # ---- where things are -------------------------------------------------------------
 
@@ -231,10 +232,25 @@ class Hands:
                 top = max(top, self.top(obj.name))
         return top
 
-    def natural_yaw(self, hand: str, at: np.ndarray) -> float:
-        """The yaw at which the fingers close across the arm's reach: easiest on the wrist."""
-        d = at[:2] - arm_base(self.scene, hand)[:2]
-        return math.atan2(d[1], d[0])
+    def yaw_near(
+        self, hand: str, at: np.ndarray, wanted: float | None = None, period: float = math.pi
+    ) -> float:
+        """Of the yaws equivalent to `wanted` (every `period`; for None, the yaw across the
+        arm's reach at `at`, every half turn), the one that leaves the last wrist joint
+        nearest the middle of its range: the gripper is symmetric, its wrist joint is not."""
+        if wanted is None:
+            d = at[:2] - arm_base(self.scene, hand)[:2]
+            wanted = math.atan2(d[1], d[0])
+        x_axis = self.reference[hand].rotation[:, 0]
+        now = math.atan2(-x_axis[1], -x_axis[0])
+        wrist = self.wrist(hand)
+        # The hand points down, so turning the wrist joint by +a turns its yaw by -a.
+        options = [wanted + period * k for k in range(-8, 9)]
+        return min(options, key=lambda yaw: abs(wrist - _wrapped(yaw - now)))
+
+
+def _wrapped(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
@@ -255,17 +271,14 @@ def _distance_to_segment(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
     """Blocks are held across two faces, the banana across its length, round things anyhow."""
-    natural = hands.natural_yaw(hand, at)
     obj = hands.scene.object(name)
     rotation = hands.world.pose(name)[1]
     heading = math.atan2(rotation[1, 0], rotation[0, 0])
     if obj.kind == "block":
-        quarter = math.pi / 2
-        return heading + quarter * round((natural - heading) / quarter)
+        return hands.yaw_near(hand, at, heading, math.pi / 2)
     if "banana" in name:  # lying along its x axis: fingers close along its y axis
-        half = math.pi
-        return heading + half * round((natural - heading) / half)
-    return natural
+        return hands.yaw_near(hand, at, heading)
+    return hands.yaw_near(hand, at)
 
 
 # ---- the skills ---------------------------------------------------------------------------
@@ -360,7 +373,8 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     d = np.array([*(direction / length), 0.0])
     standoff = hands.world.shapes[name].radius + PUSH_STANDOFF
     z = hands.scene.table.height + PUSH_HEIGHT
-    rotation = top_down(math.atan2(d[1], d[0]))  # the fingers side by side across the push
+    # The fingers side by side across the push.
+    rotation = top_down(hands.yaw_near(hand, start, math.atan2(d[1], d[0])))
     behind = np.array([start[0], start[1], z]) - d * standoff
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
@@ -414,7 +428,8 @@ def co_hold(hands: Hands, hand: str, name: str) -> Skill:
     side = 1.0 if hand == "left" else -1.0
     outside = np.array([0.0, side * (shape.radius + CO_HOLD_GAP), 0.0])
     at = obj.position + outside + [0, 0, shape.height / 2 + FINGER_REACH]
-    rotation = top_down(math.pi / 2)  # fingers close along x: the hand lies along the wall
+    # The fingers close along x: the hand lies along the wall.
+    rotation = top_down(hands.yaw_near(hand, obj.position, math.pi / 2))
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
     yield hands.move(hand, Pose(at + [0, 0, APPROACH], rotation), SPEED_FREE)

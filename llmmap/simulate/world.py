@@ -30,6 +30,9 @@ FINGER_JOINTS = ("robot:panda0_finger_joint1", "robot:panda0_finger_joint2")
 EE_SITE = "end_effector"  # between the fingers, 4 cm above their tips
 WRIST_BODY = "panda0_link7"  # what a grasp weld holds the object to
 
+# Where an arm's base stands relative to its hand origin (x) and the table top (z).
+BASE_DX = 0.0
+BASE_DZ = -0.1
 TIMESTEP = 0.002  # s; the assets' own step
 # The kitchen assets damp the arm joints at 100, which makes a position servo lag ~10 cm;
 # lighter damping with armature keeps it stable and close to its target.
@@ -151,9 +154,9 @@ def arm_spec() -> mujoco.MjSpec:
 
 
 def arm_base(scene: Scene, hand: str) -> np.ndarray:
-    """The arm stands at its hand origin's x and y, on the table top's level."""
+    """The arm stands behind its hand origin, on a stand a little below the table top."""
     origin = scene.point(f"{hand}_origin").position
-    return np.array([origin.x, origin.y, scene.table.height])
+    return np.array([origin.x + BASE_DX, origin.y, scene.table.height + BASE_DZ])
 
 
 def add_arms(world: mujoco.MjSpec, scene: Scene) -> None:

@@ -1,0 +1,165 @@
+"""Simulator benchmark: plans of the paper's instances run on the two simulated arms.
+
+    python benchmarks/simulate.py                                  # 4 families x seeds 0-19
+    python benchmarks/simulate.py --families stackblock-5 --seeds 5 --planner optimal
+    python benchmarks/simulate.py --parallel free                  # where plan_task has it
+
+Each instance is planned with the built-in writer and the chosen planner, checked by the
+symbolic executor, then simulated without pictures.  Prints Markdown (symbolic and
+simulator success, arm-arm contact ticks, simulated, wall and CPU seconds per plan, the
+hands' lateral gap that kept the arms apart) and writes every run as JSON after each one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import platform
+import resource
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from pydantic import BaseModel
+
+from llmmap.errors import LlmmapError
+from llmmap.pipeline import plan_task
+from llmmap.simulate import simulator
+from llmmap.tasks.registry import FAMILIES, generate
+
+
+class Run(BaseModel):
+    family: str
+    seed: int
+    planner: str
+    parallel: str | None
+    makespan: int | None = None
+    symbolic_success: bool = False
+    sim_success: bool = False
+    goal_reached: bool = False
+    arm_arm_contacts: int = 0
+    reach_failures: int = 0
+    sim_s: float = 0.0
+    wall_s: float = 0.0  # the simulation's wall seconds, no pictures
+    cpu_s: float = 0.0  # the simulation's CPU seconds, this process
+    first_failure: str | None = None
+    # The least lateral gap (left hand's y minus right's) over the steps where both hands
+    # worked, split by whether the arms touched in that step.
+    gap_without_contact: float | None = None
+    gap_with_contact: float | None = None
+
+
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _plan_kwargs(parallel: str | None) -> dict[str, str]:
+    if parallel is None:
+        return {}
+    if "parallel" not in inspect.signature(plan_task).parameters:
+        if parallel == "free":
+            return {}  # this llmmap has only the paper's semantics
+        sys.exit("--parallel safe: this llmmap's planners have no safe rule yet")
+    return {"parallel": parallel}
+
+
+def run_one(family: str, seed: int, planner: str, parallel: str | None) -> Run:
+    task = generate(family, seed)
+    base = Run(family=family, seed=seed, planner=planner, parallel=parallel)
+    try:
+        run = plan_task(task, planner=planner, **_plan_kwargs(parallel))
+    except LlmmapError as e:
+        return base.model_copy(update={"first_failure": f"planning: {e}"})
+    start_wall, start_cpu = time.perf_counter(), _cpu()
+    report = simulator().simulate(task, run.plan)
+    wall, cpu = time.perf_counter() - start_wall, _cpu() - start_cpu
+    both = [s for s in report.steps if len(s.actions) == 2]
+    clear = [s.hands_gap_y for s in both if not s.arm_arm_contacts]
+    touched = [s.hands_gap_y for s in both if s.arm_arm_contacts]
+    return base.model_copy(
+        update={
+            "makespan": run.plan.makespan,
+            "symbolic_success": run.report.success,
+            "sim_success": report.success,
+            "goal_reached": report.goal_reached,
+            "arm_arm_contacts": report.arm_arm_contacts,
+            "reach_failures": report.reach_failures,
+            "sim_s": report.sim_s,
+            "wall_s": round(wall, 3),
+            "cpu_s": round(cpu, 3),
+            "first_failure": report.failures[0] if report.failures else None,
+            "gap_without_contact": min(clear) if clear else None,
+            "gap_with_contact": max(touched) if touched else None,
+        }
+    )
+
+
+def table(runs: list[Run]) -> str:
+    lines = [
+        "| family | runs | symbolic success | simulator success | goal reached | with arm-arm "
+        "contact | contact ticks mean | reach failures | sim s mean | wall s mean | CPU s mean |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for family in dict.fromkeys(r.family for r in runs):
+        rs = [r for r in runs if r.family == family]
+        n = len(rs)
+
+        def mean(field: str, rs=rs) -> str:
+            return f"{statistics.fmean(getattr(r, field) for r in rs):.2f}"
+
+        lines.append(
+            f"| {family} | {n} | {sum(r.symbolic_success for r in rs)}/{n} | "
+            f"{sum(r.sim_success for r in rs)}/{n} | {sum(r.goal_reached for r in rs)}/{n} | "
+            f"{sum(r.arm_arm_contacts > 0 for r in rs)}/{n} | {mean('arm_arm_contacts')} | "
+            f"{sum(r.reach_failures for r in rs)} | {mean('sim_s')} | {mean('wall_s')} | "
+            f"{mean('cpu_s')} |"
+        )
+    return "\n".join(lines)
+
+
+def gaps(runs: list[Run]) -> str:
+    clear = [r.gap_without_contact for r in runs if r.gap_without_contact is not None]
+    touched = [r.gap_with_contact for r in runs if r.gap_with_contact is not None]
+    text = "Least left-minus-right hand gap (y) in two-hand steps: "
+    text += f"without arm-arm contact {min(clear):.3f} m" if clear else "no contact-free step"
+    text += f"; largest in a step with contact {max(touched):.3f} m" if touched else ""
+    return text
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--families", default=",".join(FAMILIES))
+    parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 (default 20)")
+    parser.add_argument("--planner", default="optimal")
+    parser.add_argument("--parallel", choices=("safe", "free"), default=None)
+    parser.add_argument("--out", default="bench-simulate.json")
+    args = parser.parse_args()
+    families = [f for f in args.families.split(",") if f]
+    runs: list[Run] = []
+    out = Path(args.out)
+    meta = {"python": platform.python_version(), "machine": platform.machine()}
+    for seed in range(args.seeds):
+        for family in families:
+            run = run_one(family, seed, args.planner, args.parallel)
+            runs.append(run)
+            print(
+                f"{family} seed {seed}: sim {'ok' if run.sim_success else 'FAILED'}, "
+                f"{run.arm_arm_contacts} contact ticks, {run.sim_s:.1f} s simulated, "
+                f"{run.wall_s:.1f} s wall, {run.cpu_s:.1f} s CPU"
+                + (f" -- {run.first_failure}" if run.first_failure else ""),
+                flush=True,
+            )
+            out.write_text(json.dumps({**meta, "runs": [r.model_dump() for r in runs]}, indent=1))
+    print()
+    print(table(runs))
+    print()
+    print(gaps(runs))
+    print(f"\nwrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
