@@ -23,7 +23,7 @@ from llmmap.plan.model import PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, HANDS, WALL, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -45,7 +45,8 @@ MIN_MOVE_S = 0.15
 GRIP_S = 0.35  # fingers closing or opening
 POUR_TILT = math.radians(105)  # how far a cup is tipped over the other
 POUR_HOLD_S = 1.5  # tipped, while the beads run out
-POUR_OFFSET = 0.045  # the pouring cup's centre beside the target's, before tipping
+POUR_ABOVE = 0.02  # the pouring cup's bottom above the target's rim, before tipping
+POUR_LIP = 0.03  # the tipped cup's lip above the target's rim
 FINGER_OPEN = 0.04  # per finger: 8 cm between them
 FINGER_SQUEEZE = 0.006  # closing this far past an object's faces
 CO_HOLD_GAP = 0.03  # the site's distance from the wall before a joint grasp presses in ...
@@ -346,7 +347,7 @@ def place(hands: Hands, hand: str, name: str, below: str) -> Skill:
 def place_in(hands: Hands, hand: str, name: str, container: str) -> Skill:
     base = hands.world.pose(container)[0]
     # Down into the container, but not lower than its rim minus the object's own height.
-    floor = base[2] + WALL + 0.01
+    floor = base[2] + FLOOR + 0.01
     bottom = np.array([base[0], base[1], floor])
     yield from _let_go(hands, hand, name, bottom)
 
@@ -404,14 +405,16 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
         u, axis = -u, -axis
     shape = hands.world.shapes[name]
-    above = other + u * POUR_OFFSET
-    above[2] = hands.top(target) + 0.03
+    # The lip the water runs over comes right above the target's middle.
+    above = other + u * shape.radius
+    above[2] = hands.top(target) + POUR_ABOVE
     yield from hands.carry(hand, above)
     upright = _upright(cup.rotation)
     pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
     # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.
     tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), POUR_TILT)
-    bottom = pivot + tipped @ (above - pivot)
+    # Tipped, the lip is the cup's lowest point: it goes down to just over the target's rim.
+    bottom = pivot + tipped @ (above - pivot) - [0, 0, pivot[2] - hands.top(target) - POUR_LIP]
     yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, tipped @ upright)), 0.2)
     yield Wait(POUR_HOLD_S)
     yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2)

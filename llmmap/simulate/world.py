@@ -52,7 +52,10 @@ CUP_MASS = 0.12
 BOWL_RADIUS = 0.085
 BOWL_HEIGHT = 0.06
 BOWL_MASS = 0.3
-WALL = 0.005  # wall and floor thickness of cups and the bowl
+WALL = 0.005  # wall thickness of cups and the bowl
+# Floors are thicker: a falling bead moves ~2.5 mm per physics step and would pass through
+# a thin one between two steps.
+FLOOR = 0.012
 WALL_SEGMENTS = 14
 APPLE_RADIUS = 0.035
 APPLE_MASS = 0.15
@@ -200,8 +203,8 @@ def _add_hollow(body: mujoco.MjsBody, radius: float, height: float, rgba) -> Non
     """A floor disc and a ring of wall boxes: a cup or bowl that holds what is put in it."""
     body.add_geom(
         type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-        size=[radius, WALL / 2, 0],
-        pos=[0, 0, WALL / 2],
+        size=[radius, FLOOR / 2, 0],
+        pos=[0, 0, FLOOR / 2],
         rgba=rgba,
     )
     half_width = math.pi * radius / WALL_SEGMENTS * 1.05
@@ -273,7 +276,7 @@ def _add_beads(world: mujoco.MjSpec, cup: SceneObject) -> tuple[str, ...]:
             pos=[
                 p.x + r * math.cos(angle),
                 p.y + r * math.sin(angle),
-                p.z + WALL + BEAD_RADIUS + 0.001 + layer * 2.1 * BEAD_RADIUS,
+                p.z + FLOOR + BEAD_RADIUS + 0.001 + layer * 2.1 * BEAD_RADIUS,
             ],
         )
         body.add_freejoint()
