@@ -32,11 +32,11 @@ from llmmap.simulate.skills import (
     objects_of,
     skill_for,
 )
-from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, build_world
+from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, TIMESTEP, build_world
 from llmmap.tasks.model import Task
 
 CONTROL_DT = 0.02  # s: the IK and servo targets are updated at 50 Hz
-SUBSTEPS = 10  # physics steps of 2 ms per control tick
+SUBSTEPS = round(CONTROL_DT / TIMESTEP)  # physics steps per control tick
 SETTLE_TOL = 0.006  # m: a hand has arrived when this close to its target ...
 SETTLE_MAX_S = 0.8  # ... or after this long waiting for it
 # A reach failure: the IK's own solution ends further than this from the target.
@@ -172,7 +172,7 @@ class Runner:
             hold = self.hands.holds[hand]
             if hold is not None:
                 allowed[hand].add(10 + names.index(hold.obj))
-        allowed_codes = {k + 1: allowed[hand] for k, hand in enumerate(HANDS)}
+        allowed_codes = {k + 1: np.array(sorted(allowed[hand])) for k, hand in enumerate(HANDS)}
         motions: dict[str, _Motion | None] = {hand: None for hand in HANDS}
         done = {hand: False for hand in HANDS}
         contacts = {"arm_arm": 0, "arm_object": 0}
@@ -248,7 +248,8 @@ class Runner:
     def settle(self, seconds: float, on_tick: Tick) -> None:
         contacts = {"arm_arm": 0, "arm_object": 0}
         for _ in range(round(seconds / CONTROL_DT)):
-            self._tick(dict(self.hands.reference), contacts, {1: set(), 2: set()})
+            nothing = np.array([], dtype=int)
+            self._tick(dict(self.hands.reference), contacts, {1: nothing, 2: nothing})
             on_tick(self.time_s)
 
     def holders(self) -> dict[str, set[str]]:
@@ -290,10 +291,12 @@ def _slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
     return mat.reshape(3, 3)
 
 
-def _unplanned(pairs: np.ndarray, allowed: dict[int, set[int]]) -> bool:
-    for a, b in pairs:
-        for arm, other in ((a, b), (b, a)):
-            if arm in (1, 2) and other >= 10 and other not in allowed[arm]:
+def _unplanned(pairs: np.ndarray, allowed: dict[int, np.ndarray]) -> bool:
+    """Whether an arm touches an object its hand's action does not name."""
+    for arm, other in ((pairs[:, 0], pairs[:, 1]), (pairs[:, 1], pairs[:, 0])):
+        for code, names in allowed.items():
+            touching = other[(arm == code) & (other >= 10)]
+            if touching.size and not np.isin(touching, names).all():
                 return True
     return False
 

@@ -33,7 +33,10 @@ WRIST_BODY = "panda0_link7"  # what a grasp weld holds the object to
 # Where an arm's base stands relative to its hand origin (x) and the table top (z).
 BASE_DX = 0.0
 BASE_DZ = -0.1
-TIMESTEP = 0.002  # s; the assets' own step
+# 4 ms steps with the implicit-in-velocity integrator: stable with these servos and half
+# the cost of the assets' 2 ms.
+TIMESTEP = 0.004
+INTEGRATOR = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 # The kitchen assets damp the arm joints at 100, which makes a position servo lag ~10 cm;
 # lighter damping with armature keeps it stable and close to its target.
 ARM_DAMPING = 20.0
@@ -136,6 +139,8 @@ def arm_spec() -> mujoco.MjSpec:
         f'<worldbody><include file="{folder}/chain.xml"/></worldbody></mujoco>'
     )
     spec = mujoco.MjSpec.from_string(xml)
+    spec.option.timestep = TIMESTEP  # as the world's, or attaching warns
+    spec.option.integrator = INTEGRATOR
     # The parser resolves mesh files against the include's folder and ignores its meshdir.
     for mesh in spec.meshes:
         mesh.file = str(folder / "meshes" / Path(mesh.file).relative_to(folder))
@@ -164,6 +169,7 @@ def arm_base(scene: Scene, hand: str) -> np.ndarray:
 
 def add_arms(world: mujoco.MjSpec, scene: Scene) -> None:
     world.nuser_actuator = 5  # as the Panda assets declare, or attaching warns
+    world.option.timestep, world.option.integrator = TIMESTEP, INTEGRATOR
     for hand in HANDS:
         frame = world.worldbody.add_frame(pos=arm_base(scene, hand))
         world.attach(arm_spec(), prefix=f"{hand}/", frame=frame)
@@ -392,7 +398,7 @@ def build_world(scene: Scene) -> World:
     spec = mujoco.MjSpec()
     spec.modelname = "llmmap"
     spec.option.timestep = TIMESTEP
-    spec.option.noslip_iterations = 3  # held and stacked objects do not creep
+    spec.option.integrator = INTEGRATOR
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
     spec.visual.quality.shadowsize = 0  # shadows cost 6-10x in software rendering
