@@ -31,8 +31,9 @@ from llmmap.simulate.skills import (
     idle,
     objects_of,
     skill_for,
+    top_down,
 )
-from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, TIMESTEP, build_world
+from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, TIMESTEP, arm_base, build_world
 from llmmap.tasks.model import Task
 
 CONTROL_DT = 0.02  # s: the IK and servo targets are updated at 50 Hz
@@ -45,6 +46,10 @@ REACH_ANGLE_TOL = 0.2  # rad
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
 AREAS = ("left_area", "overlap_area", "right_area")
+REST_FORWARD = 0.15  # m: a resting hand in front of its base ...
+REST_OUTWARD = 0.1  # ... this much further out ...
+REST_HEIGHT = 0.35  # ... and this high above the table
+REST_IK_TICKS = 150
 
 Tick = Callable[[float], None]  # called after every control tick with the simulated time
 
@@ -92,13 +97,25 @@ class Runner:
             ]
             for hand in HANDS
         }
+        self.rest = self._rest_poses()
         self._start_arms()
-        self.rest = {hand: self.ik.site_pose(hand) for hand in HANDS}
         self.hands = Hands(
             self.world, task.scene, dict(self.rest), wrist=lambda hand: self.ik.arm_q(hand)[-1]
         )
         self.owner = self._geom_owners()
         self.time_s = 0.0
+
+    def _rest_poses(self) -> dict[str, Pose]:
+        """Each hand rests above its own side, behind the objects, out of the other's way."""
+        rest = {}
+        for hand in HANDS:
+            base = arm_base(self.task.scene, hand)
+            position = base + np.array([REST_FORWARD, REST_OUTWARD * np.sign(base[1]), 0.0])
+            position[2] = self.task.scene.table.height + REST_HEIGHT
+            rest[hand] = Pose(position, top_down(0.0))
+        for _ in range(REST_IK_TICKS):
+            self.ik.step(rest, CONTROL_DT)
+        return {hand: self.ik.site_pose(hand) for hand in HANDS}
 
     def _start_arms(self) -> None:
         m, d = self.world.model, self.world.data

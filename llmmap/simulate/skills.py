@@ -35,6 +35,8 @@ RELEASE_GAP = 0.003  # an object's bottom above the surface when the fingers ope
 LIFT_AFTER = 0.08  # hand up after letting go
 PUSH_STANDOFF = 0.025  # fingers' distance from the bowl's wall when a push starts
 PUSH_HEIGHT = 0.065  # the site above the table while pushing: fingertips 1.5 cm up
+PARK_Z = 0.3  # a held object's bottom above the table while its hand waits
+PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
 SPEED_FREE = 0.45
@@ -310,8 +312,12 @@ def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield from hands.carry(hand, bottom)
 
 
-def release(hands: Hands, hand: str, name: str) -> Skill:
+def release(hands: Hands, hand: str, name: str, point: str) -> Skill:
     at = hands.object_pose(name).position
+    surface, _ = hands.point_surface(point)
+    if np.linalg.norm(at[:2] - surface[:2]) > PARKED_AWAY:  # parked while idle: go back
+        yield from move_to(hands, hand, name, point)
+        at = hands.reference_object(hand)
     bottom = np.array([at[0], at[1], _surface_below(hands, name, at) + RELEASE_GAP])
     yield from _let_go(hands, hand, name, bottom)
 
@@ -452,11 +458,17 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
 
 
 def idle(hands: Hands, hand: str, rest: Pose) -> Skill:
-    """A hand with nothing to do goes back to rest, unless it holds something."""
+    """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
+    something parks it half-way towards its own side, high up."""
+    ref = hands.reference[hand]
     if hands.holds[hand] is not None:
+        held = hands.reference_object(hand)
+        base = arm_base(hands.scene, hand)
+        park = np.array([held[0], (held[1] + base[1]) / 2, hands.scene.table.height + PARK_Z])
+        if np.linalg.norm(park - held) > 0.02:
+            yield from hands.carry(hand, park)
         return
-    if np.linalg.norm(hands.reference[hand].position - rest.position) > 0.02:
-        ref = hands.reference[hand]
+    if np.linalg.norm(ref.position - rest.position) > 0.02:
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
@@ -488,7 +500,7 @@ def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
         case "move_to":
             return move_to(hands, hand, a[1], a[4])
         case "release":
-            return release(hands, hand, a[1])
+            return release(hands, hand, a[1], a[2])
         case "push":
             return push(hands, hand, a[1], a[4])
         case "pour":
