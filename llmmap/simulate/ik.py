@@ -30,6 +30,8 @@ POSITION_COST = 1.0
 ORIENTATION_COST = 0.5  # metres matter more than a few degrees of wrist
 POSTURE_COST = 1e-2  # keeps the redundant elbow near the ready pose
 SOLVER = "daqp"
+OFFLINE_TICKS = 200  # iterations of a solve from the ready pose ...
+OFFLINE_DT = 0.05  # ... each this long: speed limits allow a big move in 10 s
 DAMPING = 1e-3
 # The hand points down and closes along the world's y axis: x = -x_world, y = y_world, z = -z.
 TOP_DOWN = np.array([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])
@@ -97,6 +99,46 @@ class DualArmIK:
         except mink.NoSolutionFound:  # limits that cannot all hold this tick: stay put
             return
         self.configuration.integrate_inplace(velocity, dt)
+
+    def solve_from_ready(self, hand: str, target: Pose, tolerance: float) -> np.ndarray | None:
+        """The hand's joints for `target`, solved anew from the ready pose, or None.
+
+        The differential IK follows the arm's history and can end in a corner of joint space
+        from which a target is out of its reach though not out of the arm's; this finds a
+        solution from the ready pose instead, for the arm to swing over to."""
+        q = self.configuration.q.copy()
+        q[self.qpos_index[hand]] = HOME[hand]
+        configuration = mink.Configuration(self.model, q)
+        frame = mink.FrameTask(
+            f"{hand}/{EE_SITE}",
+            "site",
+            position_cost=POSITION_COST,
+            orientation_cost=ORIENTATION_COST,
+            lm_damping=0.01,
+        )
+        frame.set_target(target.se3())
+        for _ in range(OFFLINE_TICKS):
+            try:
+                velocity = mink.solve_ik(
+                    configuration,
+                    [frame, self.posture],
+                    OFFLINE_DT,
+                    SOLVER,
+                    DAMPING,
+                    limits=self.limits,
+                )
+            except mink.NoSolutionFound:
+                return None
+            configuration.integrate_inplace(velocity, OFFLINE_DT)
+        error = frame.compute_error(configuration)
+        if np.linalg.norm(error[:3]) > tolerance:
+            return None
+        return configuration.q[self.qpos_index[hand]].copy()
+
+    def set_arm_q(self, hand: str, q: np.ndarray) -> None:
+        full = self.configuration.q.copy()
+        full[self.qpos_index[hand]] = q
+        self.configuration.update(full)
 
     def error(self, hand: str, target: Pose) -> tuple[float, float]:
         """Position error (m) and orientation error (rad) of the IK solution's hand."""

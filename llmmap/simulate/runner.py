@@ -24,6 +24,7 @@ from llmmap.simulate.model import Failure, SimReport, StepReport
 from llmmap.simulate.skills import (
     JOINT,
     SKILL_ARGS,
+    SPEED_FREE,
     Grip,
     Hands,
     Move,
@@ -43,6 +44,8 @@ SETTLE_MAX_S = 0.8  # ... or after this long waiting for it
 # A reach failure: the IK's own solution ends further than this from the target.
 REACH_TOL = 0.015  # m
 REACH_ANGLE_TOL = 0.2  # rad
+SWING_SPEED = 1.0  # rad/s of the fastest joint when an arm swings to a fresh IK solution
+GIVE_WAY_RADIUS = 0.2  # m between a hand leaving and where the other's action works
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
 AREAS = ("left_area", "overlap_area", "right_area")
@@ -78,6 +81,8 @@ class _Motion:
 
     spec: Move | Grip | Wait
     start_s: float
+    swing: tuple[np.ndarray, np.ndarray, float, float] | None = None  # from, to, start, s
+    swung: bool = False
     settling_since: float | None = None
 
 
@@ -153,8 +158,14 @@ class Runner:
                 targets[hand] = self.hands.reference[hand]
         return targets
 
-    def _tick(self, targets: dict[str, Pose], contacts: dict[str, int], allowed) -> None:
+    def _tick(
+        self, targets: dict[str, Pose], contacts: dict[str, int], allowed, swings=None
+    ) -> None:
         self.ik.step(targets, CONTROL_DT)
+        for hand, motion in (swings or {}).items():
+            q_from, q_to, start, duration = motion.swing
+            s = min((self.time_s + CONTROL_DT - start) / duration, 1.0)
+            self.ik.set_arm_q(hand, q_from + (3 * s * s - 2 * s**3) * (q_to - q_from))
         d = self.world.data
         for hand in HANDS:
             d.ctrl[self.arm_actuators[hand]] = self.ik.arm_q(hand)
@@ -186,6 +197,7 @@ class Runner:
         for hand in HANDS:
             if hand not in skills:
                 skills[hand] = idle(self.hands, hand, self.rest[hand])
+                self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:
                 allowed[hand].add(10 + names.index(hold.obj))
@@ -206,7 +218,8 @@ class Runner:
                     motions[hand] = _Motion(spec, self.time_s)
             if all(done.values()):
                 break
-            self._tick(self._targets(motions), contacts, allowed_codes)
+            swings = {h: m for h, m in motions.items() if m is not None and m.swing}
+            self._tick(self._targets(motions), contacts, allowed_codes, swings)
             on_tick(self.time_s)
             if self.time_s - start > STEP_LIMIT_S:
                 failures.append(
@@ -234,6 +247,19 @@ class Runner:
             failures=tuple(str(f) for f in failures),
         ), failures
 
+    def _give_way(self, idle_hand: str, actions, skills) -> None:
+        """A hand going back to rest from where the other hand's action is going to work
+        clears out first: the other waits for it."""
+        if self.hands.holds[idle_hand] is not None:
+            return
+        here = self.hands.reference[idle_hand].position
+        for action in actions:
+            hand = action.hands[0]
+            where = self.world.pose(objects_of(action)[0])[0]
+            if np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS:
+                distance = float(np.linalg.norm(self.rest[idle_hand].position - here))
+                skills[hand] = _after(Wait(distance / SPEED_FREE + 0.3), skills[hand])
+
     def _finished(self, hand: str, motion: _Motion | None, t: int, failures: list[Failure]) -> bool:
         if motion is None:
             return True
@@ -248,6 +274,21 @@ class Runner:
             motion.settling_since = self.time_s
         if error > SETTLE_TOL and self.time_s - motion.settling_since < SETTLE_MAX_S:
             return False
+        position_error, angle_error = self.ik.error(hand, target)
+        missed = position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL
+        if missed and not motion.swung:
+            motion.swung = True
+            q = self.ik.solve_from_ready(hand, target, REACH_TOL / 3)
+            if q is not None:  # swing the arm over in joint space, then settle again
+                q_now = self.ik.arm_q(hand)
+                duration = max(float(np.max(np.abs(q - q_now))) / SWING_SPEED, 0.3)
+                motion.swing = (q_now, q, self.time_s, duration)
+                motion.start_s, motion.settling_since = self.time_s, None
+                motion.spec = Move(target, target, duration)
+                return False
+        if motion.swing is not None and self.time_s - motion.swing[2] < motion.swing[3]:
+            return False
+        motion.swing = None
         position_error, angle_error = self.ik.error(hand, target)
         if position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL:
             failures.append(
@@ -276,6 +317,11 @@ class Runner:
             if hold is not None:
                 held.setdefault(hold.obj, set()).add(hand)
         return held
+
+
+def _after(first, skill):
+    yield first
+    yield from skill
 
 
 def _fmt(p: np.ndarray) -> str:

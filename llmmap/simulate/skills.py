@@ -29,13 +29,13 @@ from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, World, arm_base
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
 GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping
 APPROACH = 0.08  # hand above its grasp pose before going down
-TRAVEL_CLEARANCE = 0.06  # a carried object's bottom above anything it passes over
+TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
 RELEASE_GAP = 0.003  # an object's bottom above the surface when the fingers open
 LIFT_AFTER = 0.08  # hand up after letting go
 PUSH_STANDOFF = 0.025  # fingers' distance from the bowl's wall when a push starts
 PUSH_HEIGHT = 0.065  # the site above the table while pushing: fingertips 1.5 cm up
-PARK_Z = 0.3  # a held object's bottom above the table while its hand waits
+PARK_Z = 0.2  # a held object's bottom above the table while its hand waits
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
@@ -198,25 +198,36 @@ class Hands:
         self.reference[hand] = target
         return Move(start, target, duration)
 
-    def carry(self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY) -> Skill:
-        """Lift the held object clear, go over the goal and down to it, upright."""
+    def carry(
+        self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY, turn: bool = True
+    ) -> Skill:
+        """Lift the held object clear, go over the goal and down to it, upright; turned
+        about the vertical as its shape allows, so that the wrist stays clear of its limits."""
         hold = self.holds[hand]
         assert hold is not None
         now = self.object_pose(hold.obj)
         upright = _upright(now.rotation)
-        clear = max(
-            now.position[2], bottom[2], self._highest_between(now.position, bottom, hold.obj)
-        )
+        first = upright
+        period = _turn_period(self.scene.object(hold.obj)) if turn else None
+        if period is not None:
+            held_now = self.reference_object(hand)
+            target_yaw = self.yaw_near(hand, bottom, 0.0, period, held_now)
+            upright = rotation_about(np.array([0.0, 0.0, 1.0]), target_yaw) @ upright
+        # Travel just above what is in the way, whether the object is higher now or not.
+        clear = max(bottom[2], self._highest_between(now.position, bottom, hold.obj))
         clear += TRAVEL_CLEARANCE
         if np.linalg.norm(now.position[:2] - bottom[:2]) < 0.02:  # already over it
             clear = bottom[2]
-        for position in (
-            np.array([now.position[0], now.position[1], clear]),
-            np.array([bottom[0], bottom[1], clear]),
-            bottom,
+        for position, rotation in (
+            (np.array([now.position[0], now.position[1], clear]), first),
+            (np.array([bottom[0], bottom[1], clear]), upright),
+            (bottom, upright),
         ):
-            if np.linalg.norm(position - self.reference_object(hand)) > 1e-3:
-                yield self.move(hand, self.hand_for_object(hand, Pose(position, upright)), speed)
+            if (
+                np.linalg.norm(position - self.reference_object(hand)) > 1e-3
+                or rotation is not first
+            ):
+                yield self.move(hand, self.hand_for_object(hand, Pose(position, rotation)), speed)
 
     def reference_object(self, hand: str) -> np.ndarray:
         """Where the held object will be when the hand reaches its reference pose."""
@@ -236,7 +247,12 @@ class Hands:
         return top
 
     def yaw_near(
-        self, hand: str, at: np.ndarray, wanted: float | None = None, period: float = math.pi
+        self,
+        hand: str,
+        at: np.ndarray,
+        wanted: float | None = None,
+        period: float = math.pi,
+        turning: np.ndarray | None = None,
     ) -> float:
         """Of the yaws equivalent to `wanted` (every `period`; for None, the yaw across the
         arm's reach at `at`, every half turn), the one that leaves the last wrist joint
@@ -244,12 +260,34 @@ class Hands:
         if wanted is None:
             d = at[:2] - arm_base(self.scene, hand)[:2]
             wanted = math.atan2(d[1], d[0])
-        x_axis = self.reference[hand].rotation[:, 0]
-        now = math.atan2(-x_axis[1], -x_axis[0])
-        wrist = self.wrist(hand)
-        # The hand points down, so turning the wrist joint by +a turns its yaw by -a.
+        ref = self.reference[hand]
+        now = math.atan2(-ref.rotation[1, 0], -ref.rotation[0, 0])
+        if turning is not None:  # a turn of the held object (and hand) from where it is now
+            now = 0.0
+        # Going there, the arm turns about its base by the change of azimuth, which turns the
+        # hand with it; the wrist joint (+a turns the pointing-down hand's yaw by -a) makes up
+        # the rest.
+        base = arm_base(self.scene, hand)[:2]
+        start = ref.position if turning is None else turning
+        turn = _wrapped(_azimuth(at[:2] - base) - _azimuth(start[:2] - base))
+        wrist = self.wrist(hand) + turn
         options = [wanted + period * k for k in range(-8, 9)]
         return min(options, key=lambda yaw: abs(wrist - _wrapped(yaw - now)))
+
+
+def _turn_period(obj) -> float | None:
+    """How far a carried object may be turned about the vertical and look the same."""
+    if obj.kind == "block":
+        return math.pi / 2
+    if obj.kind in ("cup",) or (obj.kind == "fruit" and "banana" not in obj.name):
+        return math.pi / 4  # round: any turn; these steps are fine enough for the wrist
+    if "banana" in obj.name:
+        return math.pi
+    return None  # the bowl, carried by two hands
+
+
+def _azimuth(d: np.ndarray) -> float:
+    return math.atan2(d[1], d[0])
 
 
 def _wrapped(angle: float) -> float:
@@ -404,17 +442,20 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     cup = hands.object_pose(name)
     start = cup.position.copy()
     other = hands.world.pose(target)[0]
+    shape = hands.world.shapes[name]
+    over = other + [0, 0, hands.top(target) - other[2] + POUR_ABOVE + 0.05]
+    yield from hands.carry(hand, over)  # turned there as suits the wrist, then no more
     closing = hands.reference[hand].rotation[:, 1]
     axis = np.array([closing[0], closing[1], 0.0])
     axis /= np.linalg.norm(axis) or 1.0
     u = np.cross([0.0, 0.0, 1.0], axis)  # horizontal, across the tipping axis
     if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
-        u, axis = -u, -axis
-    shape = hands.world.shapes[name]
+        u = -u
     # The lip the water runs over comes right above the target's middle.
     above = other + u * shape.radius
     above[2] = hands.top(target) + POUR_ABOVE
-    yield from hands.carry(hand, above)
+    yield from hands.carry(hand, above, turn=False)
+    cup = hands.object_pose(name)
     upright = _upright(cup.rotation)
     pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
     # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.
@@ -454,7 +495,7 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     surface, rests = hands.point_surface(point)
     height = hands.world.shapes[name].height
     bottom = surface + [0, 0, HOVER] if rests else surface - [0, 0, height / 2]
-    yield from hands.carry(hand, bottom, SPEED_JOINT)
+    yield from hands.carry(hand, bottom, SPEED_JOINT, turn=False)
 
 
 def idle(hands: Hands, hand: str, rest: Pose) -> Skill:
