@@ -27,7 +27,8 @@ HOME_LEFT = np.array([0.398, -0.877, -0.852, -2.759, -0.684, 0.417, -2.592])
 MIRROR = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 HOME = {"left": HOME_LEFT, "right": HOME_LEFT * MIRROR}
 POSITION_COST = 1.0
-ORIENTATION_COST = 0.15  # metres matter more than a few degrees of wrist
+ORIENTATION_COST = 0.15  # metres matter more than a few degrees of wrist ...
+PRECISE_ORIENTATION_COST = 0.5  # ... except where the orientation is the point (pouring)
 POSTURE_COST = 1e-2  # keeps the redundant elbow near the ready pose
 SOLVER = "daqp"
 OFFLINE_TICKS = 200  # iterations of a solve from the ready pose ...
@@ -87,10 +88,15 @@ class DualArmIK:
         sid = self.model.site(f"{hand}/{EE_SITE}").id
         return Pose(data.site_xpos[sid].copy(), data.site_xmat[sid].reshape(3, 3).copy())
 
-    def step(self, targets: dict[str, Pose], dt: float) -> None:
-        """Move both arms' joint targets one control period toward their hand targets."""
+    def step(
+        self, targets: dict[str, Pose], dt: float, precise: frozenset[str] = frozenset()
+    ) -> None:
+        """Move both arms' joint targets one control period toward their hand targets; the
+        hands in `precise` keep their orientation closely."""
         for hand in HANDS:
             self.frames[hand].set_target(targets[hand].se3())
+            cost = PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST
+            self.frames[hand].set_orientation_cost(cost)
         tasks = [*self.frames.values(), self.posture]
         try:
             velocity = mink.solve_ik(

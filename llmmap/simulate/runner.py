@@ -42,8 +42,8 @@ SUBSTEPS = round(CONTROL_DT / TIMESTEP)  # physics steps per control tick
 SETTLE_TOL = 0.006  # m: a hand has arrived when this close to its target ...
 SETTLE_MAX_S = 0.8  # ... or after this long waiting for it
 # A reach failure: the IK's own solution ends further than this from the target.
-REACH_TOL = 0.015  # m
-REACH_ANGLE_TOL = 0.2  # rad
+REACH_TOL = 0.02  # m: the gripper opens 8 cm around a 5-7 cm object
+REACH_ANGLE_TOL = 0.35  # rad: 20 degrees; what matters of a tilt, physics shows
 SWING_SPEED = 1.0  # rad/s of the fastest joint when an arm swings to a fresh IK solution
 GIVE_WAY_RADIUS = 0.2  # m between a hand leaving and where the other's action works
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
@@ -159,9 +159,14 @@ class Runner:
         return targets
 
     def _tick(
-        self, targets: dict[str, Pose], contacts: dict[str, int], allowed, swings=None
+        self, targets: dict[str, Pose], contacts: dict[str, int], allowed, swings=None, motions=None
     ) -> None:
-        self.ik.step(targets, CONTROL_DT)
+        precise = frozenset(
+            h
+            for h, m in (motions or {}).items()
+            if m and isinstance(m.spec, Move) and m.spec.upright_matters
+        )
+        self.ik.step(targets, CONTROL_DT, precise)
         for hand, motion in (swings or {}).items():
             q_from, q_to, start, duration = motion.swing
             s = min((self.time_s + CONTROL_DT - start) / duration, 1.0)
@@ -219,7 +224,7 @@ class Runner:
             if all(done.values()):
                 break
             swings = {h: m for h, m in motions.items() if m is not None and m.swing}
-            self._tick(self._targets(motions), contacts, allowed_codes, swings)
+            self._tick(self._targets(motions), contacts, allowed_codes, swings, motions)
             on_tick(self.time_s)
             if self.time_s - start > STEP_LIMIT_S:
                 failures.append(

@@ -62,6 +62,7 @@ class Move:
     start: Pose
     target: Pose
     duration: float
+    upright_matters: bool = False  # keep the orientation close, e.g. a tipped cup's
 
 
 @dataclass(frozen=True)
@@ -190,13 +191,13 @@ class Hands:
 
     # ---- building motions -------------------------------------------------------------
 
-    def move(self, hand: str, target: Pose, speed: float) -> Move:
+    def move(self, hand: str, target: Pose, speed: float, upright_matters: bool = False) -> Move:
         start = self.reference[hand]
         distance = float(np.linalg.norm(target.position - start.position))
         angle = _angle(start.rotation, target.rotation)
         duration = max(distance / speed, angle / 1.5, MIN_MOVE_S)
         self.reference[hand] = target
-        return Move(start, target, duration)
+        return Move(start, target, duration, upright_matters)
 
     def carry(
         self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY, turn: bool = True
@@ -208,6 +209,7 @@ class Hands:
         now = self.object_pose(hold.obj)
         upright = _upright(now.rotation)
         first = upright
+        spills = self.world.shapes[hold.obj].container  # a cup of water is carried upright
         period = _turn_period(self.scene.object(hold.obj)) if turn else None
         if period is not None:
             held_now = self.reference_object(hand)
@@ -227,7 +229,8 @@ class Hands:
                 np.linalg.norm(position - self.reference_object(hand)) > 1e-3
                 or rotation is not first
             ):
-                yield self.move(hand, self.hand_for_object(hand, Pose(position, rotation)), speed)
+                pose = self.hand_for_object(hand, Pose(position, rotation))
+                yield self.move(hand, pose, speed, upright_matters=spills)
 
     def reference_object(self, hand: str) -> np.ndarray:
         """Where the held object will be when the hand reaches its reference pose."""
@@ -462,9 +465,10 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), POUR_TILT)
     # Tipped, the lip is the cup's lowest point: it goes down to just over the target's rim.
     bottom = pivot + tipped @ (above - pivot) - [0, 0, pivot[2] - hands.top(target) - POUR_LIP]
-    yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, tipped @ upright)), 0.2)
+    tip = hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
+    yield hands.move(hand, tip, 0.2, upright_matters=True)
     yield Wait(POUR_HOLD_S)
-    yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2)
+    yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2, True)
     yield from hands.carry(hand, start)
 
 
