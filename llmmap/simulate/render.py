@@ -15,10 +15,10 @@ import numpy as np
 
 from llmmap.errors import SimulatorMissing
 
-CAMERA_LOOKAT = (0.62, 0.0, 0.88)
-CAMERA_DISTANCE = 1.7
+CAMERA_LOOKAT = (0.7, 0.0, 0.85)
+CAMERA_DISTANCE = 2.1
 CAMERA_AZIMUTH = 0.0  # degrees: from behind the arms, looking along +x as the robot does
-CAMERA_ELEVATION = -50.0
+CAMERA_ELEVATION = -58.0
 GIF_EVERY = 2  # frames: the GIF keeps every second frame ...
 GIF_COLOURS = 128  # ... in this many colours
 SHEET_COLUMNS = 4

@@ -43,6 +43,7 @@ ARM_DAMPING = 20.0
 WRIST_DAMPING = 4.0  # joints 5-7
 ARM_ARMATURE = 0.1
 FINGER_KP = 300.0
+LIGHT_MESHES = True
 
 # Object shapes and masses by kind (metres, kilograms): wooden toy blocks, plastic cups, a
 # plastic bowl, fruit of ordinary size.  Cups and the bowl are hollow, so beads and fruit can
@@ -149,6 +150,15 @@ def arm_spec() -> mujoco.MjSpec:
         # mujoco 4 holds damping as a 3-vector (the first is the linear coefficient).
         joint.damping = [WRIST_DAMPING if i >= 4 else ARM_DAMPING, 0, 0]
         joint.armature = ARM_ARMATURE
+    # The visual meshes have 50 times the faces of the collision ones and make software
+    # rendering several times slower; the collision meshes show the same arm, coarser.
+    for geom in spec.geoms:
+        if geom.meshname.endswith("_viz") and LIGHT_MESHES:
+            geom.meshname = geom.meshname.removesuffix("_viz") + "_col"
+    if LIGHT_MESHES:
+        for mesh in list(spec.meshes):
+            if mesh.name.endswith("_viz"):
+                spec.delete(mesh)
     for body in spec.bodies:
         body.gravcomp = 1.0  # a real Panda compensates gravity in its controller
     for name in ("r_gripper_finger_joint", "l_gripper_finger_joint"):
