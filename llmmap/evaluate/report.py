@@ -99,8 +99,14 @@ def time_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence[st
     )
 
 
-def success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence[str]) -> Grid:
-    cells = {(c.competitor, c.family): c.rate for c in metrics.success}
+def _rate_grid(
+    rates: Sequence[m.RateCell],
+    comps: Sequence[m.Competitor],
+    fams: Sequence[str],
+    heading: str,
+    note: str,
+) -> Grid:
+    cells = {(c.competitor, c.family): c.rate for c in rates}
     rows = [
         (
             comp.label,
@@ -108,31 +114,30 @@ def success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence
         )
         for comp in comps
     ]
-    return Grid(
-        title="Success rate (%) (Table IV)",
-        note="A run succeeds when the executor, running its plan from the true scene, "
+    header = ("Method (model)", *map(title, fams))
+    return Grid(title=heading, note=note, header=header, rows=tuple(rows))
+
+
+def success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence[str]) -> Grid:
+    return _rate_grid(
+        metrics.success,
+        comps,
+        fams,
+        "Success rate (%) (Table IV)",
+        "A run succeeds when the executor, running its plan from the true scene, "
         "reaches the true goal.",
-        header=("Method (model)", *map(title, fams)),
-        rows=tuple(rows),
     )
 
 
 def sim_success_grid(metrics: Metrics, comps: Sequence[m.Competitor], fams: Sequence[str]) -> Grid:
-    cells = {(c.competitor, c.family): c.rate for c in metrics.sim_success}
-    rows = [
-        (
-            comp.label,
-            *(f"{r} ({r.successes}/{r.n})" if (r := cells.get((comp, f))) else "–" for f in fams),
-        )
-        for comp in comps
-    ]
-    return Grid(
-        title="Success rate on the simulated arms (%)",
-        note="The same plans run on two Franka Panda arms in MuJoCo (`--execute sim`): the "
+    return _rate_grid(
+        metrics.sim_success,
+        comps,
+        fams,
+        "Success rate on the simulated arms (%)",
+        "The same plans run on two Franka Panda arms in MuJoCo (`--execute sim`): the "
         "true goal judged from the objects' poses, with no arm-arm contact, reach failure or "
         "dropped object. Out of the plans that were simulated.",
-        header=("Method (model)", *map(title, fams)),
-        rows=tuple(rows),
     )
 
 
