@@ -44,18 +44,21 @@ def block_scene(colours: tuple[str, ...] = COLOURS) -> Scene:
     return Scene(objects=blocks, points=(tray,), human=Human(position=Position(x=1.25, y=0)))
 
 
-def piles_goal(*piles: str) -> list[Atom]:
-    """Piles written bottom first, as 'red blue green'."""
+def piles_goal(*piles: str, on_tray: bool = True) -> list[Atom]:
+    """Piles written bottom first, as 'red blue green'; a pile stands on the tray only when
+    the words name it (the goal conventions: a tower with no point named has no point)."""
     atoms = []
     for pile in piles:
         names = [f"{c}_block" for c in pile.split()]
-        atoms.append(Atom("object_at_point", (names[0], "tray")))
+        if on_tray:
+            atoms.append(Atom("object_at_point", (names[0], "tray")))
         atoms += [Atom("on", (up, down)) for down, up in zip(names, names[1:], strict=False)]
         atoms.append(Atom("is_free", (names[-1],)))
     return sorted(atoms)
 
 
-# Written by hand, in words the generator's templates do not use.
+# Written by hand, in words the generator's templates do not use.  A third entry False: no
+# point is named, so by the goal conventions the piles stand wherever they are built.
 HAND_WRITTEN_STACKS = [
     (
         "Could you put the red block on the tray, and then the blue block on top of it?",
@@ -64,14 +67,17 @@ HAND_WRITTEN_STACKS = [
     (
         "I'd like a tower: green at the very bottom, white in the middle and yellow at the top.",
         ["green white yellow"],
+        False,
     ),
     (
         "The blue block goes under the red one, and the red one under the green one.",
         ["blue red green"],
+        False,
     ),
     (
         "Make two stacks in front of the person: black on top of white, and yellow by itself.",
         ["white black", "yellow"],
+        False,
     ),
     ("Pile the blocks up on the tray, top to bottom: white, green, red.", ["red green white"]),
     (
@@ -86,11 +92,12 @@ HAND_WRITTEN_STACKS = [
     ),
     ("Place green on the tray, white on green, and black on white.", ["green white black"]),
     # A plain list with no word for its direction is read in building order.
-    ("Make a tower out of the yellow, black and white blocks.", ["yellow black white"]),
-    ("Stack the bricks from the bottom up: black, red, yellow.", ["black red yellow"]),
+    ("Make a tower out of the yellow, black and white blocks.", ["yellow black white"], False),
+    ("Stack the bricks from the bottom up: black, red, yellow.", ["black red yellow"], False),
     (
         "A column of blue supporting white, please, next to a single pile of green.",
         ["blue white", "green"],
+        False,
     ),
 ]
 
@@ -104,9 +111,10 @@ def test_the_papers_own_example():
     assert sorted(translate_goal(scene, text)) == piles_goal("black purple red yellow", "green")
 
 
-@pytest.mark.parametrize(("text", "piles"), HAND_WRITTEN_STACKS)
-def test_hand_written_stacking_instructions(text, piles):
-    assert sorted(translate_goal(block_scene(), text)) == piles_goal(*piles)
+@pytest.mark.parametrize("case", HAND_WRITTEN_STACKS)
+def test_hand_written_stacking_instructions(case):
+    text, piles, *on_tray = case
+    assert sorted(translate_goal(block_scene(), text)) == piles_goal(*piles, on_tray=on_tray == [])
 
 
 WATER_GOAL = [

@@ -1,0 +1,491 @@
+"""Referring expressions: which scene things, points, areas, hands or people words name.
+
+`chunk` turns the words into a list where every phrase that names something is one `Ref`,
+resolved against the scene: "the cup on the left" is the cup in the left area, "the brown
+box" the point labelled so, "with both hands" both hands.  `resolve_pronouns` then points
+"it" and "them" at the last things named.  A name that fits several things, or a thing the
+scene does not have, is a TranslationError that says what the scene has.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from enum import StrEnum
+
+from llmmap.errors import TranslationError
+from llmmap.problem.initial_state import spot_name
+from llmmap.problem.reader import words as W
+from llmmap.scene.model import PointKind, Scene, SceneObject, ScenePoint
+from llmmap.scene.recognizer import recognize
+
+
+class RefKind(StrEnum):
+    OBJECT = "object"
+    POINT = "point"
+    AREA = "area"
+    PERSON = "person"
+    HANDS = "hands"
+    WATER = "water"
+    PRONOUN = "pronoun"  # "it", "them": resolved to objects by resolve_pronouns
+    HOME = "home"  # "its place": resolved to the start point of what "it" is
+
+
+@dataclass(frozen=True)
+class Ref:
+    kind: RefKind
+    names: tuple[str, ...]  # the scene names it stands for (hands for HANDS)
+    words: tuple[str, ...]  # the words that said it, for messages
+    plural: bool = False
+    pronoun: bool = False  # said as "it" or "them"
+
+    @property
+    def text(self) -> str:
+        return " ".join(self.words)
+
+
+Item = str | Ref
+
+
+def quoted(words: Sequence[str]) -> str:
+    return ", ".join(f"'{w}'" for w in dict.fromkeys(words))
+
+
+def listing(names: Sequence[str], last: str = "and") -> str:
+    names = list(names)
+    if len(names) <= 1:
+        return "".join(names) or "nothing"
+    return ", ".join(names[:-1]) + f" {last} " + names[-1]
+
+
+class SceneWords:
+    """What the scene's things are called, and where they are."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        layout = recognize(scene)
+        self.area = {r.name: r.area.pddl_name for r in layout.items}
+        self.colours = W.COLOURS | {o.color for o in scene.objects if o.color}
+        self.nouns = {o.name: object_nouns(o) for o in scene.objects}
+        self.all_nouns = frozenset().union(*self.nouns.values()) if self.nouns else frozenset()
+        self.point_phrases = {p.name: point_phrases(p) for p in scene.points}
+        self.names = frozenset(o.name for o in scene.objects) | {p.name for p in scene.points}
+        self.known = known_words(scene, self)
+
+    def obj(self, name: str) -> SceneObject:
+        return self.scene.object(name)
+
+    def point(self, name: str) -> ScenePoint:
+        return self.scene.point(name)
+
+    def is_object_noun(self, word: str) -> bool:
+        return singular(word, self.all_nouns | W.GENERIC_NOUNS | W.THING_NOUNS) is not None
+
+
+def object_nouns(o: SceneObject) -> frozenset[str]:
+    nouns = {o.kind, *W.KIND_NOUNS.get(o.kind, ())}
+    if o.name.isalpha():
+        nouns.add(o.name)
+    return frozenset(nouns)
+
+
+def point_phrases(p: ScenePoint) -> tuple[tuple[str, ...], ...]:
+    """The word sequences a point may be called by: its label, its name, its kind."""
+    label = tuple(w for w in p.label.lower().replace(",", " ").split())
+    kind_words = W.POINT_KIND_WORDS.get(p.kind.value, frozenset())
+    kinds = tuple((k, "point") for k in kind_words) + tuple((k,) for k in kind_words & _ALONE)
+    return (label, tuple(p.name.split("_")), *kinds)
+
+
+_ALONE = W._set("tray storage handover")  # kind words that name a point without "point"
+
+
+def point_heads(p: ScenePoint) -> frozenset[str]:
+    return W.POINT_NOUNS | (W.POINT_KIND_WORDS.get(p.kind.value, frozenset()) & _ALONE)
+
+
+def known_words(scene: Scene, sw: SceneWords) -> frozenset[str]:
+    vocab = set().union(
+        *(v for v in vars(W).values() if isinstance(v, frozenset)),
+        *W.KIND_NOUNS.values(),
+        *W.POINT_KIND_WORDS.values(),
+        W.AREA_WORDS,
+        W.HAND_WORDS,
+        W.PRONOUNS,
+    )
+    vocab |= {"hand", "hands", "arm", "arms", "its", "where", "was", "started", "original"}
+    for o in scene.objects:
+        vocab |= {o.name, *o.name.split("_"), *sw.nouns[o.name], o.color or ""}
+    for phrases in sw.point_phrases.values():
+        vocab |= {w for phrase in phrases for w in phrase}
+    return frozenset(vocab)
+
+
+def singular(word: str, nouns: frozenset[str]) -> str | None:
+    """The noun a word is, singular, if it is one of these nouns or their plural."""
+    if word in nouns:
+        return word
+    for ending, repl in (("ies", "y"), ("es", ""), ("s", "")):
+        if word.endswith(ending) and word[: -len(ending)] + repl in nouns:
+            return word[: -len(ending)] + repl
+    return None
+
+
+# ---- the chunker ------------------------------------------------------------------------
+
+
+def chunk(words: Sequence[str], sw: SceneWords) -> list[Item]:
+    """Replace every phrase that names something by its Ref; other words stay words."""
+    items: list[Item] = []
+    mentioned: list[str] = []
+    i = 0
+    while i < len(words):
+        found = _match(words, i, sw, mentioned)
+        if found is None:
+            _refuse_unknown_adjective(words, i, sw)
+            items.append(words[i])
+            i += 1
+            continue
+        ref, i = found
+        items.append(ref)
+        if ref.kind is RefKind.OBJECT:
+            mentioned += ref.names
+    return items
+
+
+Match = tuple[Ref, int] | None
+
+
+def _match(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+    for matcher in (_hands, _person, _home, _water, _pronoun):
+        found = matcher(words, i)
+        if found:
+            return found
+    found = _object(words, i, sw, mentioned)
+    if found:
+        return found
+    point, area = _point(words, i, sw), _area(words, i)
+    if point and (area is None or point[1] > area[1]):
+        return point
+    return area
+
+
+def _skip(words: Sequence[str], i: int, skip: frozenset[str]) -> int:
+    while i < len(words) and words[i] in skip:
+        i += 1
+    return i
+
+
+def _at(words: Sequence[str], i: int) -> str:
+    return words[i] if i < len(words) else ""
+
+
+def _hands(words: Sequence[str], i: int) -> Match:
+    """'with both hands', 'using the left hand', 'in the right hand', 'two handed'."""
+    j = i + 1 if _at(words, i) in ("with", "using", "in", "by") else i
+    j = _skip(words, j, W._set("the his her its their"))
+    which = _at(words, j)
+    hands = W.HAND_WORDS.get(which) or (("left", "right") if which == "two" else None)
+    noun = _at(words, j + 1)
+    if hands is None or noun not in ("hand", "hands", "arm", "arms", "handed"):
+        return None
+    if _at(words, j + 2) == "side":  # "the left hand side" is an area
+        return None
+    return Ref(RefKind.HANDS, hands, tuple(words[i : j + 2])), j + 2
+
+
+def _person(words: Sequence[str], i: int) -> Match:
+    j = _skip(words, i, W.DETERMINERS)
+    if _at(words, j) in W.PERSON_WORDS:
+        return Ref(RefKind.PERSON, (), tuple(words[i : j + 1])), j + 1
+    return None
+
+
+_HOME_NOUNS = W._set("spot place position location start")
+
+
+def _home(words: Sequence[str], i: int) -> Match:
+    """'its place', 'its original spot', 'their starting points', 'where it was'."""
+    if words[i : i + 3] in (["where", "it", "was"], ["where", "it", "started"]):
+        return Ref(RefKind.HOME, (), tuple(words[i : i + 3])), i + 3
+    if _at(words, i) not in ("its", "their"):
+        return None
+    j = _skip(words, i + 1, W._set("original starting initial own"))
+    noun = _at(words, j)
+    if singular(noun, _HOME_NOUNS) is None:
+        return None
+    end = j + 2 if _at(words, j + 1) in ("point", "points", "position") else j + 1
+    return Ref(RefKind.HOME, (), tuple(words[i:end]), plural=words[i] == "their"), end
+
+
+def _water(words: Sequence[str], i: int) -> Match:
+    j = _skip(words, i, W._set("the some its a fresh all"))
+    if _at(words, j) in W.WATER_WORDS:
+        return Ref(RefKind.WATER, (), tuple(words[i : j + 1])), j + 1
+    return None
+
+
+def _pronoun(words: Sequence[str], i: int) -> Match:
+    if words[i] in W.PRONOUNS:
+        return Ref(RefKind.PRONOUN, (), (words[i],), plural=W.PRONOUNS[words[i]]), i + 1
+    return None
+
+
+def _area(words: Sequence[str], i: int) -> Match:
+    """'the left', 'the right side', 'the middle of the table', 'left_area'."""
+    if _at(words, i) in ("left_area", "right_area", "overlap_area"):
+        return Ref(RefKind.AREA, (words[i],), (words[i],)), i + 1
+    j = i + 1 if _at(words, i) == "the" else i
+    area = W.AREA_WORDS.get(_at(words, j))
+    if area is None:
+        return None
+    k = j + 1
+    if _at(words, k) in W.SIDE_WORDS:
+        k += 1
+    elif words[k : k + 2] == ["hand", "side"]:
+        k += 2
+    elif j == i or _at(words, k) in ("hand", "hands", "arm"):
+        return None  # "left" alone is a hand or a direction, not an area
+    if words[k : k + 3] == ["of", "the", "table"]:
+        k += 3
+    return Ref(RefKind.AREA, (area,), tuple(words[i:k])), k
+
+
+def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
+    """A point by its label, name or kind: 'the brown box', 'handover point 1', 'the tray'."""
+    j = _skip(words, i, W.DETERMINERS)
+    if words[j : j + 3] == ["in", "front", "of"]:
+        return _in_front(words, i, j + 3, sw)
+    for p in sw.scene.points:
+        if _at(words, j) == p.name:
+            return Ref(RefKind.POINT, (p.name,), tuple(words[i : j + 1])), j + 1
+    best, found = 0, []
+    for p in sw.scene.points:
+        n = max(_phrase_run(words, j, phrase, point_heads(p)) for phrase in sw.point_phrases[p.name])
+        if n > best:
+            best, found = n, [p.name]
+        elif n == best and n > 0:
+            found.append(p.name)
+    if not found:
+        return None
+    end = j + best
+    if len(found) > 1:
+        raise TranslationError(
+            f"'{' '.join(words[i:end])}' could mean {listing(found, 'or')}; say which"
+        )
+    # "the store point of the brown box": a second name of the same point.
+    if _at(words, end) in ("of", "on", "at"):
+        more = _point(words, end + 1, sw)
+        if more and more[0].names == tuple(found):
+            end = more[1]
+    return Ref(RefKind.POINT, tuple(found), tuple(words[i:end])), end
+
+
+_TRAILING = W._set("the of on in at to where is a an and")
+
+
+def _phrase_run(words: Sequence[str], j: int, phrase: tuple[str, ...], heads: frozenset) -> int:
+    """How many words from j on run along the phrase, ending after one of its head nouns."""
+    best = 0
+    for s in range(len(phrase)):
+        n = 0
+        while s + n < len(phrase) and j + n < len(words) and phrase[s + n] == words[j + n]:
+            n += 1
+        while n and words[j + n - 1] in _TRAILING:
+            n -= 1
+        if n and heads & set(words[j : j + n]):
+            best = max(best, n)
+    return best
+
+
+def _in_front(words: Sequence[str], i: int, k: int, sw: SceneWords) -> Match:
+    """'in front of the person': the point there, a tray before a serve point."""
+    person = _person(words, k)
+    if person is None:
+        return None
+    front = [p for p in sw.scene.points if "in front of" in p.label]
+    trays = [p for p in front if p.kind == PointKind.TRAY]
+    chosen = trays if len(trays) == 1 else front
+    if len(chosen) != 1:
+        return None
+    return Ref(RefKind.POINT, (chosen[0].name,), tuple(words[i : person[1]])), person[1]
+
+
+# ---- objects ----------------------------------------------------------------------------
+
+
+@dataclass
+class _Phrase:
+    start: int
+    colour: str | None = None
+    side: str | None = None  # "the left cup"
+    other: bool = False
+    plural: bool = False
+    head: str = ""
+
+
+def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+    """[determiners] [colour, 'other', side, size words] noun | name | a bare colour."""
+    if words[i] in sw.names and words[i] not in sw.point_phrases:
+        return Ref(RefKind.OBJECT, (words[i],), (words[i],)), i + 1
+    ph = _Phrase(start=i)
+    j = i
+    while _at(words, j) in W.DETERMINERS:
+        ph.plural |= words[j] in ("both", "all", "these", "those", "their")
+        j += 1
+    j = _modifiers(words, j, sw, ph)
+    word = _at(words, j)
+    noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
+    if noun is None and word in ("one", "ones") and (ph.colour or ph.other):
+        noun = "one"
+    if noun is None:
+        thing = singular(word, W.THING_NOUNS)
+        if thing is not None:
+            raise _missing(" ".join(words[_first_content(words, i, j) : j + 1]), thing, sw)
+        if ph.colour is None or ph.side or singular(word, W.POINT_NOUNS) or word in W.POINT_KIND_WORDS:
+            return None
+        end, noun = j, ""  # a bare colour: "stack red on blue"
+    else:
+        end = j + 1
+        ph.plural |= word != noun and word != "one" or noun in W.MASS_NOUNS
+    ph.head = noun
+    try:
+        names, end = _candidates(words, end, sw, ph, mentioned)
+    except TranslationError:
+        if noun == "one" and ph.other and not ph.colour:
+            return None  # "another one" may start another pile, not name a thing
+        raise
+    return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1), end
+
+
+def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int:
+    while j < len(words):
+        w = words[j]
+        if w in sw.colours and ph.colour is None:
+            ph.colour = w
+        elif w in ("other", "another"):
+            ph.other = True
+        elif w in ("left", "right", "middle") and sw.is_object_noun(_at(words, j + 1)):
+            ph.side = W.AREA_WORDS[w]
+        elif w in W.NUMBER_WORDS - {"one"}:
+            ph.plural = True
+        elif w not in W.MODIFIERS or w in ("of", "water"):
+            break
+        j += 1
+    return j
+
+
+def _first_content(words: Sequence[str], i: int, j: int) -> int:
+    k = _skip(words, i, W.DETERMINERS)
+    return min(k, j)
+
+
+def _candidates(
+    words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, mentioned: list[str]
+) -> tuple[tuple[str, ...], int]:
+    """The objects the phrase fits, narrowed by an area after it when it fits several."""
+    text = " ".join(words[_first_content(words, ph.start, end) : end])
+    objects = list(sw.scene.objects)
+    if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
+        objects = [o for o in objects if ph.head in sw.nouns[o.name]]
+    if ph.head == "one" and ph.other and mentioned:
+        objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind]
+    if ph.colour:
+        coloured = [o for o in objects if o.color == ph.colour]
+        if not coloured:
+            raise _missing(text, ph.head or ph.colour, sw)
+        objects = coloured
+    if ph.other:
+        objects = [o for o in objects if o.name not in mentioned] or objects
+    if ph.side:
+        objects = [o for o in objects if sw.area[o.name] == ph.side]
+    names = tuple(o.name for o in objects)
+    if len(names) > 1 and not ph.plural:
+        qualified = _area_after(words, end)
+        if qualified:
+            area, end = qualified
+            names = tuple(n for n in names if sw.area[n] == area)
+            text = " ".join(words[_first_content(words, ph.start, end) : end])
+    if not names:
+        raise _missing(text, ph.head, sw)
+    if len(names) > 1 and not ph.plural:
+        raise TranslationError(
+            f"'{text}' could mean {listing(names, 'or')}; say which (by colour, name or side)"
+        )
+    return names, end
+
+
+def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:
+    """'on the left', 'in the middle', 'from the right side' right after a noun."""
+    if _at(words, end) not in ("on", "in", "at", "from"):
+        return None
+    found = _area(words, end + 1)
+    return (found[0].names[0], found[1]) if found else None
+
+
+def _missing(text: str, noun: str, sw: SceneWords) -> TranslationError:
+    kind = [o.name for o in sw.scene.objects if noun in sw.nouns[o.name]]
+    everything = [o.name for o in sw.scene.objects]
+    if kind:
+        has = f"the scene's {noun}s are {listing(kind)}"
+    elif noun in W.COLOURS or not noun:
+        has = f"the scene has {listing(everything)}"
+    else:
+        has = f"{noun}s: the scene has none; it has {listing(everything)}"
+    return TranslationError(f"could not place: '{text}' ({has})")
+
+
+def _refuse_unknown_adjective(words: Sequence[str], i: int, sw: SceneWords) -> None:
+    """'the mauve cube': a word the reader does not know, right before a thing's noun."""
+    word, after = words[i], _at(words, i + 1)
+    if word.isalpha() and word not in sw.known and sw.is_object_noun(after):
+        noun = singular(after, sw.all_nouns | W.GENERIC_NOUNS | W.THING_NOUNS) or after
+        raise _missing(f"{word} {after}", noun, sw)
+
+
+# ---- pronouns ---------------------------------------------------------------------------
+
+
+def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
+    """'it' is the last single thing named; 'them' the last group ('the apple and the pear')."""
+    out: list[Item] = []
+    singles: list[Ref] = []  # object refs not part of a group, most recent last
+    groups: list[tuple[str, ...]] = []
+    last_object = -1
+    for item in items:
+        if isinstance(item, Ref) and item.kind in (RefKind.PRONOUN, RefKind.HOME, RefKind.WATER):
+            item = _resolved(item, singles, groups)
+        if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
+            between = out[last_object + 1 :]
+            if last_object >= 0 and between and all(w in (",", "and", "or") for w in between):
+                previous = out[last_object]
+                assert isinstance(previous, Ref)
+                if singles and singles[-1] is previous:
+                    singles.pop()
+                groups[-1] = (*groups[-1], *item.names)
+            else:
+                groups.append(item.names)
+                if not item.plural:
+                    singles.append(item)
+            last_object = len(out)
+        out.append(item)
+    return out
+
+
+def _resolved(ref: Ref, singles: list[Ref], groups: list[tuple[str, ...]]) -> Ref:
+    if ref.kind is RefKind.WATER:
+        if ref.words[0] != "its":
+            return ref
+        return replace(ref, names=singles[-1].names if singles else ())
+    plural = ref.plural
+    if plural and groups:
+        names = groups[-1]
+    elif not plural and singles:
+        names = singles[-1].names
+    elif groups:
+        names = groups[-1]
+    else:
+        raise TranslationError(f"'{ref.text}' does not refer to anything named before it")
+    if ref.kind is RefKind.HOME:
+        return Ref(RefKind.POINT, tuple(spot_name(n) for n in names), ref.words, plural)
+    return Ref(RefKind.OBJECT, names, ref.words, plural=len(names) > 1, pronoun=True)

@@ -1,0 +1,383 @@
+"""Towers and piles: which blocks stand on which, bottom first, and on which point.
+
+A tower description names blocks and says how they stand with order words: "X on Y on Z",
+"from top to bottom: X, Y, Z", "bottom up", "first X, then Y", "X at the bottom", "on top",
+"another pile", "by itself".  Each block is one symbol (the chunker has found it already),
+each point a POINT symbol; the rest are phrases looked up in a table.  The order inside a
+pile comes from the relations between neighbours, then from the direction words, and a
+plain list is read in the order a person builds it: bottom first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from enum import Enum
+
+from llmmap.errors import TranslationError
+from llmmap.problem.reader.references import Item, Ref, RefKind
+
+
+class Sym(Enum):
+    """What a word or phrase does in a description of piles."""
+
+    BLOCK = "block"
+    NOUN = "noun"  # block, cube, one
+    HARD = "hard"  # starts another pile: "another pile", "a second tower"
+    SOFT = "soft"  # ends a sentence: a new pile unless the next block refers back
+    COMMA = "comma"
+    AND = "and"
+    THEN = "then"  # the next block goes above
+    UP = "up"  # "X under Y": Y above X
+    DOWN = "down"  # "X over Y": X above Y
+    ON_PREV = "on_prev"  # "on it", "on top of that": above the block named before
+    BOTTOM = "bottom"  # "at the bottom"
+    TOP = "top"  # "on top"
+    BOTTOM_UP = "bottom_up"  # "from bottom to top": the list starts at the bottom
+    TOP_DOWN = "top_down"
+    POINT = "point"  # "on the tray": where the pile stands
+    ALONE = "alone"  # "on its own": a pile of one
+    WORD = "word"
+
+
+def _alts(phrases: str) -> tuple[str, ...]:
+    """Read 'on top | at the top' into its phrases."""
+    return tuple(p.strip() for p in phrases.split("|"))
+
+
+_PILES = ("pile", "tower", "stack", "column")
+_PILE_OPENERS = _alts(
+    "another | the other | a second | the second | second | the first | first | a | one | "
+    "a single | a separate | a further"
+)
+_PHRASES: dict[Sym, Iterable[str]] = {
+    Sym.HARD: (
+        *(f"{a} {p}" for a in _PILE_OPENERS for p in _PILES),
+        *(f"{p} {n}" for p in _PILES for n in ("one", "two", "1", "2")),
+        *_alts(
+            "another one | the other one | the other is | another of | another with | another is | "
+            "next to it | next to that | beside it | beside that"
+        ),
+    ),
+    Sym.SOFT: (";", ".", "!", "?"),
+    Sym.COMMA: (",", ":"),
+    Sym.AND: ("and", "plus"),
+    Sym.THEN: _alts("then | and then | followed by | after that | next | and next | afterwards"),
+    Sym.UP: _alts("under | below | beneath | underneath | supporting | topped with | topped by"),
+    Sym.DOWN: _alts("over | on | on top of | above | atop | onto | upon | on to"),
+    Sym.ON_PREV: tuple(
+        f"{p} {r}"
+        for p in _alts("on | onto | on top of | over | above | atop | upon")
+        for r in _alts("it | that | this | the previous one | the last one | the one before")
+    ),
+    Sym.BOTTOM: (
+        *_alts(
+            "at the bottom | on the bottom | at the very bottom | as the base | as the bottom | "
+            "at the base | as base | as the foundation"
+        ),
+        *(f"at the bottom of the {p}" for p in _PILES),
+    ),
+    Sym.TOP: (
+        *_alts("on top | at the top | on the top | at the very top | as the top"),
+        *(f"{a} the {p}" for a in ("on top of", "at the top of") for p in _PILES),
+    ),
+    Sym.BOTTOM_UP: _alts(
+        "from bottom to top | bottom to top | from the bottom up | from the bottom to the top | "
+        "bottom up | bottom first | starting from the bottom | starting at the bottom | "
+        "from the base up | upwards | going up"
+    ),
+    Sym.TOP_DOWN: _alts(
+        "from top to bottom | top to bottom | from the top down | from the top to the bottom | "
+        "top down | top first | starting from the top | starting at the top | downwards | "
+        "going down"
+    ),
+    Sym.ALONE: _alts(
+        "on its own | by itself | alone | separately | in its own pile | as its own pile | "
+        "in a pile of its own | on a pile of its own | as a separate pile"
+    ),
+    Sym.NOUN: ("block", "blocks", "cube", "cubes", "brick", "bricks", "one", "ones"),
+}
+_TABLE = {tuple(p.split()): sym for sym, phrases in _PHRASES.items() for p in phrases}
+_LONGEST = max(map(len, _TABLE))
+_BREAKS = {Sym.COMMA, Sym.AND, Sym.THEN, Sym.SOFT, Sym.HARD}
+_POINT_PREPS = ("on", "onto", "in", "into", "to", "at", "upon")
+_POINT_GLUE = frozenset("goes go is sits placed put lies stays first directly straight".split())
+TOWER_WORDS = frozenset(w for phrase in _TABLE for w in phrase)
+
+
+@dataclass(frozen=True)
+class Tok:
+    sym: Sym
+    text: str  # the word, or the scene name of a block or point
+
+
+@dataclass(frozen=True)
+class Pile:
+    blocks: tuple[str, ...]  # bottom first
+    point: str | None  # where the bottom block stands, if the words say
+
+
+@dataclass
+class Mention:
+    """A block, and what the words around it say about it."""
+
+    at: int  # index in the symbol list
+    block: str
+    on_prev: bool = False
+    point: str | None = None  # "X on the tray"
+    alone: bool = False
+    marks: set[Sym] = field(default_factory=set)
+
+
+def said(name: str) -> str:
+    return name.replace("_", " ")
+
+
+def read_piles(items: Sequence[Item]) -> list[Pile]:
+    """Return the piles a tower description asks for, each bottom first."""
+    toks = symbols(items)
+    mentions = _mentions(toks)
+    if not mentions:
+        return []
+    groups = _group(toks, mentions)
+    piles = [_order(toks, group) for group in groups]
+    used = [b for pile in piles for b in pile]
+    twice = sorted({said(b) for b in used if used.count(b) > 1})
+    if twice:
+        raise TranslationError(f"the {' and '.join(twice)} are named in two piles")
+    points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
+    shared = points[0] if len(points) == 1 else None
+    return [
+        Pile(tuple(pile), _pile_point(group) or shared)
+        for pile, group in zip(piles, groups, strict=True)
+    ]
+
+
+def _pile_point(group: Sequence[Mention]) -> str | None:
+    return next((m.point for m in group if m.point), None)
+
+
+def symbols(items: Sequence[Item]) -> list[Tok]:
+    """Blocks and points are one symbol each; words are read through the phrase table."""
+    out: list[Tok] = []
+    i = 0
+    while i < len(items):
+        item = items[i]
+        if _is_block(item):
+            out.append(Tok(Sym.BLOCK, item.names[0]))
+            i += 1
+            continue
+        if isinstance(item, Ref) and item.kind is RefKind.POINT:
+            while out and out[-1].text in _POINT_PREPS:
+                out.pop()  # "on the tray" says where, not what lies under what
+            out.append(Tok(Sym.POINT, item.names[0]))
+            i += 1
+            continue
+        words = _words_from(items, i)
+        for n in range(min(_LONGEST, len(words)), 0, -1):
+            sym = _TABLE.get(tuple(words[:n]))
+            if sym is not None:
+                out.append(Tok(sym, " ".join(words[:n])))
+                i += _items_for(items, i, n)
+                break
+        else:
+            out.append(Tok(Sym.WORD, words[0]))
+            i += _items_for(items, i, 1)
+    return out
+
+
+def _is_block(item: Item) -> bool:
+    """One block named by its words; 'it' stays a word, as in 'on top of it'."""
+    return (
+        isinstance(item, Ref)
+        and item.kind is RefKind.OBJECT
+        and len(item.names) == 1
+        and not item.pronoun
+    )
+
+
+def _words_from(items: Sequence[Item], i: int) -> list[str]:
+    """The words from item i on, up to the next block or point (other refs give their words)."""
+    words: list[str] = []
+    for item in items[i : i + _LONGEST]:
+        if isinstance(item, str):
+            words.append(item)
+        elif _is_block(item) or item.kind is RefKind.POINT:
+            break
+        else:
+            words += item.words
+    return words
+
+
+def _items_for(items: Sequence[Item], i: int, n_words: int) -> int:
+    """How many items the first n words from item i take up (a ref is all its words)."""
+    count, used = 0, 0
+    while used < n_words and i + count < len(items):
+        item = items[i + count]
+        used += 1 if isinstance(item, str) else len(item.words)
+        count += 1
+    return count
+
+
+def _mentions(toks: Sequence[Tok]) -> list[Mention]:
+    """Find the blocks and attach to each the markers of its clause."""
+    mentions = [Mention(i, t.text) for i, t in enumerate(toks) if t.sym is Sym.BLOCK]
+    by_at = {m.at: m for m in mentions}
+    clause: list[int] = []
+    for i, tok in enumerate([*toks, Tok(Sym.SOFT, "")]):
+        if tok.sym in _BREAKS:
+            _attach(toks, clause, mentions, by_at)
+            clause = []
+        else:
+            clause.append(i)
+    for i, tok in enumerate(toks):
+        if tok.sym is Sym.POINT:
+            j = i - 1
+            while j >= 0 and (toks[j].sym is Sym.NOUN or toks[j].text in _POINT_GLUE):
+                j -= 1
+            if j in by_at:
+                by_at[j].point = tok.text
+    return mentions
+
+
+def _attach(
+    toks: Sequence[Tok], clause: list[int], mentions: list[Mention], by_at: dict[int, Mention]
+) -> None:
+    """Give each marker of a clause to the block before it there, else to the next block."""
+    for i in clause:
+        if toks[i].sym not in (Sym.ON_PREV, Sym.BOTTOM, Sym.TOP, Sym.ALONE):
+            continue
+        before = [by_at[j] for j in clause if j < i and j in by_at]
+        after = [m for m in mentions if m.at > i]
+        owner = before[-1] if before else (after[0] if after else None)
+        if owner is None:
+            continue
+        if toks[i].sym is Sym.ON_PREV:
+            owner.on_prev = True
+        elif toks[i].sym is Sym.ALONE:
+            owner.alone = True
+        else:
+            owner.marks.add(toks[i].sym)
+
+
+def _relation(toks: Sequence[Tok], a: Mention, b: Mention) -> Sym | None:
+    """How b stands to the block named before it: UP (above it), DOWN (below) or unknown."""
+    if b.on_prev:
+        return Sym.UP
+    ops = [t.sym for t in toks[a.at + 1 : b.at] if t.sym in (Sym.UP, Sym.THEN, Sym.DOWN)]
+    if not ops:
+        return None
+    return Sym.DOWN if ops[-1] is Sym.DOWN else Sym.UP
+
+
+def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mention]]:
+    """Split the named blocks into piles at 'another pile', at full stops, and at a point."""
+    pairs = list(zip(mentions, mentions[1:], strict=False))
+    gaps = [{t.sym for t in toks[a.at + 1 : b.at]} for a, b in pairs]
+    several = (
+        any(Sym.HARD in g for g in gaps)
+        or any(m.alone for m in mentions)
+        or any(t.text in ("piles", "towers", "stacks", "columns") for t in toks)
+    )
+    groups = [[mentions[0]]]
+    for (a, b), gap in zip(pairs, gaps, strict=True):
+        rel = _relation(toks, a, b)
+        here = _pile_point(groups[-1])
+        new = (
+            Sym.HARD in gap
+            or a.alone
+            or b.alone
+            or (Sym.SOFT in gap and not b.on_prev)
+            or (several and b.point is not None and rel is not Sym.DOWN)
+            or (b.point is not None and here is not None and b.point != here)
+        )
+        if new:
+            groups.append([b])
+        else:
+            groups[-1].append(b)
+    return groups
+
+
+def _hints(toks: Sequence[Tok], start: int, end: int) -> set[Sym]:
+    return {t.sym for t in toks[start:end] if t.sym in (Sym.BOTTOM_UP, Sym.TOP_DOWN)}
+
+
+def _span(toks: Sequence[Tok], group: Sequence[Mention]) -> tuple[int, int]:
+    """The words that belong to a pile: from the separator before it to the one after it."""
+    start, end = group[0].at, group[-1].at
+    while start > 0 and toks[start - 1].sym not in (Sym.HARD, Sym.SOFT):
+        start -= 1
+    while end < len(toks) and toks[end].sym not in (Sym.HARD, Sym.SOFT):
+        end += 1
+    return start, end
+
+
+def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
+    """Return the pile's blocks bottom first."""
+    pairs: list[tuple[str, str]] = []  # (upper, lower)
+    rels = []
+    for a, b in zip(group, group[1:], strict=False):
+        rel = _relation(toks, a, b)
+        rels.append(rel)
+        if rel is not None and a.block != b.block:
+            pairs.append((b.block, a.block) if rel is Sym.UP else (a.block, b.block))
+    names = list(dict.fromkeys(m.block for m in group))
+    bottom_up = _direction(toks, group, names, {r for r in rels if r is not None})
+    related = {c for pair in pairs for c in pair}
+    for x, y in zip(names, names[1:], strict=False):
+        if not (x in related and y in related):
+            pairs.append((y, x) if bottom_up else (x, y))
+    pile = _chain(names, pairs)
+    for m in group:
+        bottom = Sym.BOTTOM in m.marks or (m.point is not None and m.block == names[0])
+        for end, is_said, at in (("bottom", bottom, pile[0]), ("top", Sym.TOP in m.marks, pile[-1])):
+            if is_said and m.block != at:
+                raise TranslationError(
+                    f"the {said(m.block)} is said to be at the {end}, but the order given puts "
+                    f"the {said(at)} there"
+                )
+    return pile
+
+
+def _direction(
+    toks: Sequence[Tok], group: Sequence[Mention], names: Sequence[str], rels: set[Sym]
+) -> bool:
+    """Whether a plain list of this pile runs from the bottom up."""
+    if len(rels) == 1:
+        return rels == {Sym.UP}
+    marks: dict[str, set[Sym]] = {c: set() for c in names}
+    for m in group:
+        # "on the tray" after the first block says where the pile starts; after the last it
+        # is said of the whole pile.
+        on_point = {Sym.BOTTOM} if m.point is not None and m.block == names[0] else set()
+        marks[m.block] |= m.marks | on_point
+    first, last = marks[names[0]], marks[names[-1]]
+    if Sym.BOTTOM in first or Sym.TOP in last:
+        return True
+    if Sym.TOP in first or Sym.BOTTOM in last:
+        return False
+    for hints in (_hints(toks, *_span(toks, group)), _hints(toks, 0, len(toks))):
+        if len(hints) == 1:
+            return hints == {Sym.BOTTOM_UP}
+    return True  # people list a pile in the order it is built
+
+
+def _chain(names: Sequence[str], pairs: Iterable[tuple[str, str]]) -> list[str]:
+    above: dict[str, str] = {}
+    below: dict[str, str] = {}
+    listed = ", ".join(map(said, names))
+    for upper, lower in dict.fromkeys(pairs):
+        if above.setdefault(lower, upper) != upper or below.setdefault(upper, lower) != lower:
+            raise TranslationError(
+                f"could not work out the order of the pile {listed}: the {said(lower)} "
+                f"is given two blocks on it, or the {said(upper)} two below it"
+            )
+    bottoms = [c for c in names if c not in below]
+    if len(bottoms) != 1:
+        raise TranslationError(f"could not work out the order of the pile {listed}")
+    pile = [bottoms[0]]
+    while pile[-1] in above and len(pile) <= len(names):
+        pile.append(above[pile[-1]])
+    if sorted(pile) != sorted(names):
+        raise TranslationError(f"could not work out the order of the pile {listed}")
+    return pile
