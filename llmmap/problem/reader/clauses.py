@@ -78,8 +78,9 @@ def _refuse_unknown_after_relations(items: Sequence[Item], sw: SceneWords) -> No
         if not (isinstance(item, str) and item in _RELATIONS):
             continue
         after = [w for w in items[i + 1 : i + 3] if w not in ("the", "a", "an")]
-        if after and isinstance(after[0], str) and after[0].isalpha() and after[0] not in sw.known:
-            raise cannot_read([after[0]])
+        word = after[0] if after else None
+        if isinstance(word, str) and word.isalpha() and word not in sw.known | TOWER_WORDS:
+            raise cannot_read([word])
 
 
 def _block_ref(item: Item, sw: SceneWords) -> bool:
