@@ -218,7 +218,7 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
         roles.sources.append(ref)
     elif prep in W.WITH_PREPS:
         roles.contents.append(ref)
-    elif prep in W.DESTINATION_PREPS or prep == "onto":
+    elif prep in W.DESTINATION_PREPS or prep == "onto" or ref.kind in (RefKind.POINT, RefKind.AREA):
         roles.destinations.append((prep, ref))
     elif prep != "front":  # "in front of X" says where a point is, not what moves
         roles.themes.append(ref)

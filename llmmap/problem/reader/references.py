@@ -287,6 +287,8 @@ _TRAILING = W._set("the of on in at to where is a an and")
 def _phrase_run(words: Sequence[str], j: int, phrase: tuple[str, ...], heads: frozenset) -> int:
     """How many words from j on run along the phrase, ending after one of its head nouns."""
     best = 0
+    if _at(words, j) in _TRAILING:
+        return 0  # "on the brown box" is a preposition, then the point
     for s in range(len(phrase)):
         n = 0
         while s + n < len(phrase) and j + n < len(words) and phrase[s + n] == words[j + n]:

@@ -279,12 +279,25 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         or any(m.alone for m in mentions)
         or any(t.text in ("piles", "towers", "stacks", "columns") for t in toks)
     )
+    rels = [_relation(toks, a, b) for a, b in pairs]
     groups = [[mentions[0]]]
-    for (a, b), gap in zip(pairs, gaps, strict=True):
-        rel = _relation(toks, a, b)
+    for k, ((a, b), gap) in enumerate(zip(pairs, gaps, strict=True)):
+        rel = rels[k]
         here = _pile_point(groups[-1])
+        # "two piles: red on blue, and green on white": a break between two chains
+        chains = (
+            rel is None
+            and bool(gap & {Sym.AND, Sym.COMMA})
+            and k > 0
+            and rels[k - 1] is not None
+            and not b.marks
+            and k + 1 < len(rels)
+            and rels[k + 1] is not None
+            and not gaps[k + 1] & {Sym.HARD, Sym.SOFT}
+        )
         new = (
             Sym.HARD in gap
+            or (several and chains)
             or a.alone
             or b.alone
             or (Sym.SOFT in gap and not b.on_prev)
