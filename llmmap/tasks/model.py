@@ -32,8 +32,45 @@ class StackBlockTarget(Frozen):
     tray: str
 
 
+class Move(Frozen):
+    """One thing to bring to a point or an area (exactly one of the two)."""
+
+    object: str
+    point: str | None = None
+    area: str | None = None
+
+
+class RearrangeTarget(Frozen):
+    kind: Literal["rearrange"] = "rearrange"
+    moves: tuple[Move, ...]
+
+
+class ServeBothTarget(Frozen):
+    kind: Literal["serve-both"] = "serve-both"
+    source_cup: str  # poured into target_cup
+    target_cup: str
+    fruits: tuple[str, ...]  # into the bowl
+    bowl: str
+    served: str  # the target cup, or the bowl (held with both hands)
+    serve_point: str
+
+
+class StackAndServeTarget(Frozen):
+    kind: Literal["stack-and-serve"] = "stack-and-serve"
+    tower: tuple[str, ...]  # bottom first
+    tray: str
+    cup: str  # handed to the person
+    serve_point: str
+
+
 Target = Annotated[
-    ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")
+    ServeWaterTarget
+    | ServeFruitTarget
+    | StackBlockTarget
+    | RearrangeTarget
+    | ServeBothTarget
+    | StackAndServeTarget,
+    Field(discriminator="kind"),
 ]
 
 

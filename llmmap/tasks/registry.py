@@ -6,11 +6,11 @@ from collections.abc import Callable
 
 from llmmap.errors import InputError
 from llmmap.scene.model import Frozen
-from llmmap.tasks import servefruit, servewater, stackblock
+from llmmap.tasks import rearrange, serve_both, servefruit, servewater, stack_and_serve, stackblock
 from llmmap.tasks.model import Task
 from llmmap.tasks.stackblock import stackblock_task
 
-__all__ = ["FAMILIES", "FamilySpec", "generate", "stackblock_task"]
+__all__ = ["FAMILIES", "PAPER_FAMILIES", "FamilySpec", "generate", "stackblock_task"]
 
 
 class FamilySpec(Frozen):
@@ -27,7 +27,13 @@ FAMILIES: dict[str, FamilySpec] = {
         )
         for n in stackblock.SHAPES
     },
+    # Beyond the paper: skills mixed in one scene.
+    **{
+        family.FAMILY: FamilySpec(description=family.DESCRIPTION, generate=family.generate)
+        for family in (rearrange, serve_both, stack_and_serve)
+    },
 }
+PAPER_FAMILIES = ("servewater", "servefruit", "stackblock-4", "stackblock-5")
 
 
 def generate(family: str, seed: int) -> Task:

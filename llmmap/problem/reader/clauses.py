@@ -17,7 +17,7 @@ from llmmap.errors import TranslationError
 from llmmap.problem.reader import goals as G
 from llmmap.problem.reader import words as W
 from llmmap.problem.reader.references import Item, Ref, RefKind, SceneWords, quoted
-from llmmap.problem.reader.towers import TOWER_WORDS, read_piles
+from llmmap.problem.reader.towers import TOWER_WORDS
 
 READS = (
     "X on Y; X in Y; towers (X on Y on Z, top to bottom, bottom up, first ... then ...); "
@@ -52,7 +52,15 @@ def pieces(items: Sequence[Item]) -> list[tuple[int, int]]:
 def split_towers(items: Sequence[Item], sw: SceneWords) -> tuple[list[list[Item]], list[Item]]:
     """Return the tower descriptions (runs of block-only clauses) and the other items."""
     blocks_named = sum(_block_ref(i, sw) for i in items)
-    kinds = [(span, _clause_kind(items[span[0] : span[1]], sw, blocks_named)) for span in pieces(items)]
+    kinds: list[tuple[tuple[int, int], str]] = []
+    for span in pieces(items):
+        clause = items[span[0] : span[1]]
+        kind = _clause_kind(clause, sw, blocks_named)
+        if kind == "tower" and not _verbs(clause) and kinds and kinds[-1][1] == "other":
+            between = items[kinds[-1][0][1] : span[0]]
+            if not any(w in W.SENTENCE_ENDS for w in between if isinstance(w, str)):
+                kind = "other"  # "move the cup to the plate, the block to the mat"
+        kinds.append((span, kind))
     towers: list[list[Item]] = []
     rest: list[Item] = list(items)
     run: list[tuple[tuple[int, int], str]] = []
@@ -64,12 +72,15 @@ def split_towers(items: Sequence[Item], sw: SceneWords) -> tuple[list[list[Item]
             start, end = run[0][0][0], run[-1][0][1]
             _refuse_unknown_after_relations(items[start:end], sw)
             towers.append(list(items[start:end]))
-            rest[start:end] = ["."] * (end - start)  # keeps the clauses around it apart
+            # Full stops keep the clauses around it apart; its verb stays for a list that goes
+            # on after it: "put the block on the mat, the cup on the plate".
+            verbs = _verbs(items[start:end])
+            rest[start:end] = ["."] * (end - start - 1) + (verbs[:1] or ["."])
         run = []
     return towers, rest
 
 
-_RELATIONS = W.DESTINATION_PREPS | W._set("under below beneath underneath above")
+_RELATIONS = W.DESTINATION_PREPS | W.word_set("under below beneath underneath above")
 
 
 def _refuse_unknown_after_relations(items: Sequence[Item], sw: SceneWords) -> None:
@@ -145,8 +156,23 @@ def _place_piece(
         out[-1] += piece  # the subject before: "the blue cup, it goes back to the box"
     elif _verbs(piece) or not out or sentence_start:
         out.append(piece)
+    elif (
+        _verbs(out[-1])
+        and _has_destination(out[-1])
+        and _has_destination(piece)
+        and isinstance(piece[0], Ref)
+    ):
+        # "put the cup on the mat, the block on the plate": the same verb again
+        out.append([_verbs(out[-1])[0], *piece])
     else:
         out[-1] += [*joiner, *piece]
+
+
+def _has_destination(clause: Sequence[Item]) -> bool:
+    return any(
+        isinstance(a, str) and a in W.DESTINATION_PREPS and isinstance(b, Ref)
+        for a, b in zip(clause, clause[1:], strict=False)
+    )
 
 
 def _verbs(clause: Sequence[Item]) -> list[str]:
@@ -202,9 +228,23 @@ def roles_of(clause: Sequence[Item], sw: SceneWords) -> Roles:
             continue
         if item.kind is RefKind.PERSON and not after_verb:
             prep = "subject"  # "the person wants ...": who asks, not who receives
+        if (
+            item.kind is RefKind.WATER
+            and previous is not None
+            and clause[clause.index(item) - 1] is previous
+        ):
+            _unassign(roles, previous)  # "the blue cup's water": the cup holds it
+            roles.water_in.append(previous)
         _assign(roles, item, prep, previous)
         prep, previous, last_prep = None, item, prep
     return roles
+
+
+def _unassign(roles: Roles, ref: Ref) -> None:
+    for refs in (roles.themes, roles.sources, roles.contents, roles.water_in):
+        if ref in refs:
+            refs.remove(ref)
+    roles.destinations = [(p, r) for p, r in roles.destinations if r is not ref]
 
 
 def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> None:
@@ -212,7 +252,11 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
         roles.hands = ref.names
     elif ref.kind is RefKind.PERSON:
         roles.recipient |= prep in (None, "to", "for", "towards", "toward")
-    elif previous is not None and previous.kind is RefKind.WATER and prep in ("in", "of", "from", "inside", "out"):
+    elif (
+        previous is not None
+        and previous.kind is RefKind.WATER
+        and prep in ("in", "of", "from", "inside", "out")
+    ):
         roles.water_in.append(ref)
     elif prep in W.SOURCE_PREPS:
         roles.sources.append(ref)
@@ -287,8 +331,12 @@ def _water_asked(roles: Roles, sw: SceneWords) -> list[G.Request]:
 def _pour(roles: Roles, sw: SceneWords, fills: bool) -> list[G.Request]:
     themes = [r for r in roles.themes if r.kind is RefKind.OBJECT]
     into = _objects([r for _, r in roles.destinations if r.kind is RefKind.OBJECT])
-    sources = _objects(roles.sources) + [s.source for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.source]
-    targets = into + [s.target for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.target]
+    sources = _objects(roles.sources) + [
+        s.source for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.source
+    ]
+    targets = into + [
+        s.target for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.target
+    ]
     if fills and _objects(roles.contents):
         # "fill the bowl with the apple": the apple goes in
         return [G.PutIn(t, c) for c in _objects(themes) for t in _objects(roles.contents)]
@@ -296,7 +344,12 @@ def _pour(roles: Roles, sw: SceneWords, fills: bool) -> list[G.Request]:
         targets = _objects(themes) + targets
     elif not sources:
         sources = _objects([t for t in themes if not t.pronoun]) or _objects(themes)
-    elif not targets and len(themes) == 1 and not themes[0].pronoun and themes[0].names[0] not in sources:
+    elif (
+        not targets
+        and len(themes) == 1
+        and not themes[0].pronoun
+        and themes[0].names[0] not in sources
+    ):
         targets = _objects(themes)  # "pour the yellow cup full from the blue one"
     source = sources[0] if sources else None
     return [G.Fill(t, source) for t in dict.fromkeys(targets)] or [G.Fill(None, source)]
@@ -349,9 +402,13 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     if goal is None:
         if roles.back or verb in W.STORE_VERBS:
             return [G.PutBack(t) for t in things]
+        if verb in W.BRING_VERBS:
+            return [G.Serve(t) for t in things]  # "bring it over": to the person
         if verb in W.WANT_VERBS | {"take", "get", "grab", "is", "are", "be"} or not things:
             return []
-        raise TranslationError(f"could not tell where to {verb} the {', '.join(things).replace('_', ' ')}")
+        raise TranslationError(
+            f"could not tell where to {verb} the {', '.join(things).replace('_', ' ')}"
+        )
     out: list[G.Request] = []
     for thing in things:
         out += _put_one(thing, goal, sw, roles)
@@ -362,7 +419,11 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
 
 def _put_one(thing: str, goal: Ref, sw: SceneWords, roles: Roles) -> list[G.Request]:
     if goal.kind is RefKind.POINT:
-        return [G.PutAt(thing, n) for n in goal.names[: 1]] if len(goal.names) == 1 or not goal.plural else [G.PutAt(thing, goal.names[0])]
+        return (
+            [G.PutAt(thing, n) for n in goal.names[:1]]
+            if len(goal.names) == 1 or not goal.plural
+            else [G.PutAt(thing, goal.names[0])]
+        )
     if goal.kind is RefKind.AREA:
         return [G.ToArea(thing, goal.names[0])]
     if goal.kind is RefKind.OBJECT and len(goal.names) == 1:

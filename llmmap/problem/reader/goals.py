@@ -216,7 +216,9 @@ def _only_other_container(fills: Sequence[Fill], sw: SceneWords) -> str:
 def _consistent(atoms: Sequence[Atom], sw: SceneWords) -> tuple[Atom, ...]:
     """One copy of each atom; nothing free with a block on it; nothing in two places."""
     covered = {a.args[1] for a in atoms if a.predicate == "on" and not sw.obj(a.args[1]).container}
-    out = [a for a in dict.fromkeys(atoms) if not (a.predicate == "is_free" and a.args[0] in covered)]
+    out = [
+        a for a in dict.fromkeys(atoms) if not (a.predicate == "is_free" and a.args[0] in covered)
+    ]
     for predicate in ("object_at_point", "object_at_area"):
         where: dict[str, str] = {}
         for a in out:

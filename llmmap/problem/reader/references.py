@@ -97,7 +97,7 @@ def point_phrases(p: ScenePoint) -> tuple[tuple[str, ...], ...]:
     return (label, tuple(p.name.split("_")), *kinds)
 
 
-_ALONE = W._set("tray storage handover")  # kind words that name a point without "point"
+_ALONE = W.word_set("tray storage handover")  # kind words that name a point without "point"
 
 
 def point_heads(p: ScenePoint) -> frozenset[str]:
@@ -183,7 +183,7 @@ def _at(words: Sequence[str], i: int) -> str:
 def _hands(words: Sequence[str], i: int) -> Match:
     """'with both hands', 'using the left hand', 'in the right hand', 'two handed'."""
     j = i + 1 if _at(words, i) in ("with", "using", "in", "by") else i
-    j = _skip(words, j, W._set("the his her its their"))
+    j = _skip(words, j, W.word_set("the his her its their"))
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which == "two" else None)
     noun = _at(words, j + 1)
@@ -201,7 +201,7 @@ def _person(words: Sequence[str], i: int) -> Match:
     return None
 
 
-_HOME_NOUNS = W._set("spot place position location start")
+_HOME_NOUNS = W.word_set("spot place position location start")
 
 
 def _home(words: Sequence[str], i: int) -> Match:
@@ -210,7 +210,7 @@ def _home(words: Sequence[str], i: int) -> Match:
         return Ref(RefKind.HOME, (), tuple(words[i : i + 3])), i + 3
     if _at(words, i) not in ("its", "their"):
         return None
-    j = _skip(words, i + 1, W._set("original starting initial own"))
+    j = _skip(words, i + 1, W.word_set("original starting initial own"))
     noun = _at(words, j)
     if singular(noun, _HOME_NOUNS) is None:
         return None
@@ -219,7 +219,7 @@ def _home(words: Sequence[str], i: int) -> Match:
 
 
 def _water(words: Sequence[str], i: int) -> Match:
-    j = _skip(words, i, W._set("the some its a fresh all"))
+    j = _skip(words, i, W.word_set("the some its a fresh all"))
     if _at(words, j) in W.WATER_WORDS:
         return Ref(RefKind.WATER, (), tuple(words[i : j + 1])), j + 1
     return None
@@ -261,7 +261,9 @@ def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
             return Ref(RefKind.POINT, (p.name,), tuple(words[i : j + 1])), j + 1
     best, found = 0, []
     for p in sw.scene.points:
-        n = max(_phrase_run(words, j, phrase, point_heads(p)) for phrase in sw.point_phrases[p.name])
+        n = max(
+            _phrase_run(words, j, phrase, point_heads(p)) for phrase in sw.point_phrases[p.name]
+        )
         if n > best:
             best, found = n, [p.name]
         elif n == best and n > 0:
@@ -281,7 +283,7 @@ def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
     return Ref(RefKind.POINT, tuple(found), tuple(words[i:end])), end
 
 
-_TRAILING = W._set("the of on in at to where is a an and")
+_TRAILING = W.word_set("the of on in at to where is a an and")
 
 
 def _phrase_run(words: Sequence[str], j: int, phrase: tuple[str, ...], heads: frozenset) -> int:
@@ -344,7 +346,12 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
         thing = singular(word, W.THING_NOUNS)
         if thing is not None:
             raise _missing(" ".join(words[_first_content(words, i, j) : j + 1]), thing, sw)
-        if ph.colour is None or ph.side or singular(word, W.POINT_NOUNS) or word in W.POINT_KIND_WORDS:
+        if (
+            ph.colour is None
+            or ph.side
+            or singular(word, W.POINT_NOUNS)
+            or word in W.POINT_KIND_WORDS
+        ):
             return None
         end, noun = j, ""  # a bare colour: "stack red on blue"
     else:

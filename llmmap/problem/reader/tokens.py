@@ -7,14 +7,15 @@ import unicodedata
 from collections.abc import Collection
 
 from llmmap.errors import TranslationError
+from llmmap.problem.reader.words import word_set
 
 _TOKEN = re.compile(r"[a-z][a-z0-9_]*|\d+|[,;:.!?]")
 # Function words of other languages that English sentences do not use.
-_FOREIGN = frozenset(
+_FOREIGN = word_set(
     "der die das und auf den dem ein eine nicht mit bitte stelle lege le la les et sur dans "
-    "une des du mettez mets el los las y en pon sobre il lo gli sul metti della nella".split()
+    "une des du mettez mets el los las y en pon sobre il lo gli sul metti della nella"
 )
-_ENGLISH = frozenset("the and on in to of with from then put please it into onto".split())
+_ENGLISH = word_set("the and on in to of with from then put please it into onto")
 
 
 def words_of(text: str, names: Collection[str]) -> list[str]:

@@ -16,6 +16,7 @@ from enum import Enum
 
 from llmmap.errors import TranslationError
 from llmmap.problem.reader.references import Item, Ref, RefKind
+from llmmap.problem.reader.words import word_set
 
 
 class Sym(Enum):
@@ -101,7 +102,7 @@ _TABLE = {tuple(p.split()): sym for sym, phrases in _PHRASES.items() for p in ph
 _LONGEST = max(map(len, _TABLE))
 _BREAKS = {Sym.COMMA, Sym.AND, Sym.THEN, Sym.SOFT, Sym.HARD}
 _POINT_PREPS = ("on", "onto", "in", "into", "to", "at", "upon")
-_POINT_GLUE = frozenset("goes go is sits placed put lies stays first directly straight".split())
+_POINT_GLUE = word_set("goes go is sits placed put lies stays first directly straight")
 TOWER_WORDS = frozenset(w for phrase in _TABLE for w in phrase)
 
 
@@ -343,7 +344,10 @@ def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     pile = _chain(names, pairs)
     for m in group:
         bottom = Sym.BOTTOM in m.marks or (m.point is not None and m.block == names[0])
-        for end, is_said, at in (("bottom", bottom, pile[0]), ("top", Sym.TOP in m.marks, pile[-1])):
+        for end, is_said, at in (
+            ("bottom", bottom, pile[0]),
+            ("top", Sym.TOP in m.marks, pile[-1]),
+        ):
             if is_said and m.block != at:
                 raise TranslationError(
                     f"the {said(m.block)} is said to be at the {end}, but the order given puts "
