@@ -10,7 +10,13 @@ from llmmap.domain import bimanual_domain
 from llmmap.pddl.grounding import GroundAction, GroundTask, ground
 from llmmap.pddl.model import Atom
 from llmmap.problem.writer import BuiltinProblemWriter
-from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES, generate
+
+# The mixed families have up to seven objects: a best-first search takes seconds on some, so
+# they run with the slow tests (tests/tasks/test_mixed_families.py plans them all as well).
+SEARCHED = [
+    f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow) for f in FAMILIES
+]
 
 
 def find_plan(task: GroundTask, limit: int = 300_000) -> list[GroundAction] | None:
@@ -55,7 +61,7 @@ def replay(task: GroundTask, plan: list[GroundAction]) -> bool:
     return task.goal <= state
 
 
-@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize("family", SEARCHED)
 @pytest.mark.parametrize("seed", range(20))
 def test_every_task_is_solvable(family, seed):
     task = generate(family, seed)

@@ -10,10 +10,19 @@ from llmmap.pddl.parser import parse_goal
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.scene.model import Area, PointKind
 from llmmap.scene.recognizer import Evidence, recognize
-from llmmap.tasks import servefruit, servewater, stackblock
+from llmmap.tasks import rearrange, serve_both, servefruit, servewater, stack_and_serve, stackblock
 from llmmap.tasks.common import MIN_GAP
-from llmmap.tasks.model import ServeFruitTarget, ServeWaterTarget, StackBlockTarget, Target, Task
-from llmmap.tasks.registry import FAMILIES, generate, stackblock_task
+from llmmap.tasks.model import (
+    RearrangeTarget,
+    ServeBothTarget,
+    ServeFruitTarget,
+    ServeWaterTarget,
+    StackAndServeTarget,
+    StackBlockTarget,
+    Target,
+    Task,
+)
+from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES, generate, stackblock_task
 
 SEEDS = range(20)
 ALL_VARIANTS = {
@@ -23,6 +32,9 @@ ALL_VARIANTS = {
         f"stackblock-{n}": {stackblock.Layout(shape=s, human=a).label for s in shapes for a in Area}
         for n, shapes in stackblock.SHAPES.items()
     },
+    "rearrange": {v.label for v in rearrange.VARIANTS},
+    "serve-both": {v.label for v in serve_both.VARIANTS},
+    "stack-and-serve": {v.label for v in stack_and_serve.VARIANTS},
 }
 
 
@@ -30,8 +42,10 @@ def tasks(family: str) -> list[Task]:
     return [generate(family, seed) for seed in SEEDS]
 
 
-def test_the_families_are_the_papers():
-    assert set(FAMILIES) == {"servewater", "servefruit", "stackblock-4", "stackblock-5"}
+def test_the_families_are_the_papers_and_three_mixed_ones():
+    assert PAPER_FAMILIES == ("servewater", "servefruit", "stackblock-4", "stackblock-5")
+    mixed = {"rearrange", "serve-both", "stack-and-serve"}
+    assert list(FAMILIES) == [*PAPER_FAMILIES, *sorted(mixed)]
     assert all(spec.description for spec in FAMILIES.values())
 
 
@@ -116,7 +130,7 @@ def test_stackblock_scenes_are_recognised_as_intended(family):
 
 def test_some_boxes_straddle_a_line():
     straddling = [
-        r for family in FAMILIES for t in tasks(family) for r in recognize(t.scene).straddling
+        r for family in PAPER_FAMILIES for t in tasks(family) for r in recognize(t.scene).straddling
     ]
     assert len(straddling) >= 5
     assert {r.straddles for r in straddling} >= {"left line", "right line"}
@@ -146,6 +160,24 @@ def target_goal(target: Target) -> set[Atom]:
             Atom("lifting", (target.bowl, "left")),
             Atom("lifting", (target.bowl, "right")),
         }
+    if isinstance(target, RearrangeTarget):
+        atoms = {Atom("is_free", (m.object,)) for m in target.moves}
+        for m in target.moves:
+            where = ("object_at_point", m.point) if m.point else ("object_at_area", m.area)
+            atoms.add(Atom(where[0], (m.object, where[1])))
+        return atoms
+    if isinstance(target, ServeBothTarget):
+        atoms = {Atom("has_water", (target.target_cup,))}
+        atoms |= {Atom("on", (f, target.bowl)) for f in target.fruits}
+        atoms.add(Atom("object_at_point", (target.served, target.serve_point)))
+        if target.served == target.bowl:
+            atoms |= {Atom("lifting", (target.bowl, h)) for h in ("left", "right")}
+        return atoms
+    if isinstance(target, StackAndServeTarget):
+        tower = target.tower
+        atoms = {Atom("object_at_point", (tower[0], target.tray)), Atom("is_free", (tower[-1],))}
+        atoms |= {Atom("on", (tower[i], tower[i - 1])) for i in range(1, len(tower))}
+        return atoms | {Atom("object_at_point", (target.cup, target.serve_point))}
     assert isinstance(target, StackBlockTarget)
     atoms = set()
     for pile in target.piles:
@@ -186,7 +218,7 @@ def test_stackblock_piles_follow_the_variant():
             assert sorted(names) == sorted(o.name for o in task.scene.objects)
 
 
-@pytest.mark.parametrize("family", FAMILIES)
+@pytest.mark.parametrize("family", PAPER_FAMILIES)
 def test_the_instruction_names_the_right_things(family):
     palette = set(stackblock.PALETTE)
     for task in tasks(family):
