@@ -14,9 +14,7 @@ from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES, generate
 
 # The mixed families have up to seven objects: a best-first search takes seconds on some, so
 # they run with the slow tests (tests/tasks/test_mixed_families.py plans them all as well).
-SEARCHED = [
-    f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow) for f in FAMILIES
-]
+SEARCHED = [f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow) for f in FAMILIES]
 
 
 def find_plan(task: GroundTask, limit: int = 300_000) -> list[GroundAction] | None:

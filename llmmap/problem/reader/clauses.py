@@ -154,6 +154,8 @@ def _place_piece(
 ) -> None:
     if out and not _verbs(out[-1]) and _verbs(piece) and not sentence_start:
         out[-1] += piece  # the subject before: "the blue cup, it goes back to the box"
+    elif out and _verbs(out[-1]) and _is_ellipsis(piece):
+        out.append(_ellipsis(out[-1], piece))
     elif _verbs(piece) or not out or sentence_start:
         out.append(piece)
     elif (
@@ -166,6 +168,34 @@ def _place_piece(
         out.append([_verbs(out[-1])[0], *piece])
     else:
         out[-1] += [*joiner, *piece]
+
+
+_ELLIPSIS = W.word_set("too also well so does do likewise")
+
+
+def _is_ellipsis(piece: Sequence[Item]) -> bool:
+    """'so does the banana', 'the apple too', 'the pear as well'."""
+    words = [w for w in piece if isinstance(w, str)]
+    refs = [r for r in piece if isinstance(r, Ref)]
+    return (
+        bool(refs)
+        and bool(words)
+        and set(words) <= _ELLIPSIS | {"as"}
+        and (
+            words[-1] in ("too", "also", "well", "likewise")
+            or words[:2] in (["so", "does"], ["so", "do"])
+        )
+    )
+
+
+def _ellipsis(previous: Sequence[Item], piece: Sequence[Item]) -> list[Item]:
+    """The clause before, said again of the things in the piece."""
+    refs = [r for r in piece if isinstance(r, Ref)]
+    verb = _verbs(previous)[0]
+    start = next(
+        (i for i, w in enumerate(previous) if isinstance(w, str) and w in _PREPS), len(previous)
+    )
+    return [verb, *refs, *previous[start:]]
 
 
 def _has_destination(clause: Sequence[Item]) -> bool:
@@ -217,6 +247,8 @@ def roles_of(clause: Sequence[Item], sw: SceneWords) -> Roles:
                 roles.back = True
             elif item in ("and", ",", "or") and isinstance(previous, Ref):
                 prep = last_prep  # "with the apple and the pear": both go with "with"
+            elif item in W.CLAUSE_BREAKS:
+                prep = None  # "in the bowl first, then the apple": the apple is moved too
             elif item in _PREPS and not (item == "of" and prep in ("out", "top", "front")):
                 prep = item
             elif item == "top" and prep == "on":

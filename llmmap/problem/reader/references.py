@@ -437,7 +437,7 @@ def _missing(text: str, noun: str, sw: SceneWords) -> TranslationError:
     everything = [o.name for o in sw.scene.objects]
     if kind:
         has = f"the scene's {noun}s are {listing(kind)}"
-    elif noun in W.COLOURS or not noun:
+    elif noun in W.COLOURS or noun in ("", "one"):
         has = f"the scene has {listing(everything)}"
     else:
         has = f"{noun}s: the scene has none; it has {listing(everything)}"

@@ -140,18 +140,35 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     mentions = _mentions(toks)
     if not mentions:
         return []
-    groups = _group(toks, mentions)
-    piles = [_order(toks, group) for group in groups]
-    used = [b for pile in piles for b in pile]
+    points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
+    shared = points[0] if len(points) == 1 else None
+    piles = [
+        Pile(tuple(_order(toks, group)), _pile_point(group) or shared)
+        for group in _group(toks, mentions)
+    ]
+    piles = _joined(piles)
+    used = [b for pile in piles for b in pile.blocks]
     twice = sorted({said(b) for b in used if used.count(b) > 1})
     if twice:
         raise TranslationError(f"the {' and '.join(twice)} are named in two piles")
-    points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
-    shared = points[0] if len(points) == 1 else None
-    return [
-        Pile(tuple(pile), _pile_point(group) or shared)
-        for pile, group in zip(piles, groups, strict=True)
-    ]
+    return piles
+
+
+def _joined(piles: list[Pile]) -> list[Pile]:
+    """'Put red on yellow. Then put green on red.': a pile whose bottom is another's top
+    goes on with it."""
+    out: list[Pile] = []
+    for pile in piles:
+        for i, before in enumerate(out):
+            if before.blocks[-1] == pile.blocks[0]:
+                out[i] = Pile(before.blocks + pile.blocks[1:], before.point or pile.point)
+                break
+            if pile.blocks[-1] == before.blocks[0]:
+                out[i] = Pile(pile.blocks + before.blocks[1:], pile.point or before.point)
+                break
+        else:
+            out.append(pile)
+    return out
 
 
 def _pile_point(group: Sequence[Mention]) -> str | None:
@@ -327,7 +344,19 @@ def _span(toks: Sequence[Tok], group: Sequence[Mention]) -> tuple[int, int]:
 
 
 def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
-    """Return the pile's blocks bottom first."""
+    """Return the pile's blocks bottom first; a block said to go 'on top' with no other
+    relation goes on top of the rest ('red on blue, then put green on top')."""
+    try:
+        return _ordered(toks, group)
+    except TranslationError:
+        tops = [m for m in group if Sym.TOP in m.marks]
+        rest = [m for m in group if m not in tops]
+        if len(tops) != 1 or not rest or tops[0].point is not None:
+            raise
+        return [*_ordered(toks, rest), tops[0].block]
+
+
+def _ordered(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     pairs: list[tuple[str, str]] = []  # (upper, lower)
     rels = []
     for a, b in zip(group, group[1:], strict=False):

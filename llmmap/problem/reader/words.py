@@ -98,9 +98,13 @@ VERBS = (
     | STACK_VERBS
 )
 # Verbs under which blocks named alone make a tower description.
-TOWER_VERBS = STACK_VERBS | word_set(
-    "put place set lay go goes is are be sits sit stands stand start finish top arrange end "
-    "ends stay stays lies lie"
+TOWER_VERBS = (
+    STACK_VERBS
+    | WANT_VERBS
+    | word_set(
+        "put place set lay go goes is are be sits sit stands stand start finish top arrange end "
+        "ends stay stays lies lie"
+    )
 )
 
 DESTINATION_PREPS = word_set("to into in inside onto on at toward towards upon atop over")
