@@ -487,8 +487,9 @@ def _resolved(ref: Ref, singles: list[Ref], groups: list[tuple[str, ...]]) -> Re
             return ref
         return replace(ref, names=singles[-1].names if singles else ())
     plural = ref.plural
-    if plural and groups:
-        names = groups[-1]
+    several = [g for g in groups if len(g) > 1]
+    if plural and several:
+        names = several[-1]
     elif not plural and singles:
         names = singles[-1].names
     elif groups:

@@ -1,0 +1,198 @@
+"""The built-in reader, one kind of sentence at a time, against the goal conventions.
+
+Scenes (areas as the recognizer finds them):
+- servewater 4: blue cup (water) left, yellow cup right; store point (brown box) left
+- servefruit 2: apple left, banana right, bowl (bulky) right; table_centre in the middle
+- stackblock-4 2: red and yellow blocks left, pink in the middle, purple right; tray
+- rearrange 0: green block and pink cup left, yellow and blue cups right; cork mat and
+  wooden board left, rubber mat and metal plate right
+"""
+
+import pytest
+
+from llmmap.errors import TranslationError
+from llmmap.pddl.parser import parse_goal
+from llmmap.problem.reader import READS, translate_goal
+from llmmap.tasks.registry import generate
+
+SCENES = {
+    "water": ("servewater", 4),
+    "fruit": ("servefruit", 2),
+    "blocks": ("stackblock-4", 2),
+    "mats": ("rearrange", 0),
+}
+
+
+def read(scene: str, text: str) -> list:
+    return sorted(translate_goal(generate(*SCENES[scene]).scene, text))
+
+
+def goal(text: str) -> list:
+    return sorted(parse_goal(f"(and {text})"))
+
+
+CASES = [
+    # pour / fill
+    ("water", "pour the water from the blue cup into the yellow cup", "(has_water yellow_cup)"),
+    ("water", "Could you fill up the yellow mug from the blue one?", "(has_water yellow_cup)"),
+    ("water", "empty the blue cup's water into the other cup", "(has_water yellow_cup)"),
+    # give / hand / serve / bring
+    ("water", "hand the person the yellow mug", "(object_at_point yellow_cup serve_point)"),
+    ("water", "bring the yellow cup over", "(object_at_point yellow_cup serve_point)"),
+    (
+        "fruit",
+        "give the bowl to the user",
+        "(object_at_point bowl serve_point) (lifting bowl left) (lifting bowl right)",
+    ),
+    # put back / store on a point
+    ("water", "put the blue cup away", "(object_at_point blue_cup store_point) (is_free blue_cup)"),
+    (
+        "water",
+        "store the cup on the left on the brown box",
+        "(object_at_point blue_cup store_point) (is_free blue_cup)",
+    ),
+    ("fruit", "put the apple back", "(object_at_point apple apple_spot) (is_free apple)"),
+    (
+        "water",
+        "put the yellow cup back where it was",
+        "(object_at_point yellow_cup yellow_cup_spot) (is_free yellow_cup)",
+    ),
+    # push / slide to an area or a point
+    ("fruit", "push the bowl to the middle", "(object_at_area bowl overlap_area)"),
+    ("fruit", "slide the bowl to the table centre", "(object_at_point bowl table_centre)"),
+    # lift / hold
+    ("fruit", "lift the bowl", "(lifting bowl left) (lifting bowl right)"),
+    ("fruit", "pick up the banana", "(lifting banana right)"),
+    ("blocks", "hold the block in the middle", "(lifting pink_block left)"),
+    ("water", "hold the blue cup in the right hand", "(lifting blue_cup right)"),
+    (
+        "water",
+        "lift the yellow cup with both hands",
+        "(lifting yellow_cup left) (lifting yellow_cup right)",
+    ),
+    # X at / to an area
+    (
+        "fruit",
+        "move the apple to the right side",
+        "(object_at_area apple right_area) (is_free apple)",
+    ),
+    ("fruit", "move the bowl to the left area", "(object_at_area bowl left_area)"),
+    # X in Y, X on Y, towers
+    (
+        "fruit",
+        "the apple goes into the bowl. So does the banana.",
+        "(on apple bowl) (on banana bowl)",
+    ),
+    (
+        "blocks",
+        "put the red block on top of the purple block",
+        "(on red_block purple_block) (is_free red_block)",
+    ),
+    (
+        "blocks",
+        "stack red on yellow on pink on the tray",
+        "(object_at_point pink_block tray) (on yellow_block pink_block) (on red_block yellow_block) "
+        "(is_free red_block)",
+    ),
+    (
+        "blocks",
+        "Place the red block on the yellow block. Then place the purple block on the red block.",
+        "(on red_block yellow_block) (on purple_block red_block) (is_free purple_block)",
+    ),
+    (
+        "blocks",
+        "I want two towers on the tray: red on purple, and yellow on pink.",
+        "(object_at_point purple_block tray) (on red_block purple_block) (is_free red_block) "
+        "(object_at_point pink_block tray) (on yellow_block pink_block) (is_free yellow_block)",
+    ),
+    # several at once, mixed
+    (
+        "blocks",
+        "put the pink block on the tray, then the purple block on it, and lift the red block",
+        "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block) "
+        "(lifting red_block left)",
+    ),
+    (
+        "mats",
+        "put the green block on the rubber mat, the blue cup on the cork mat and the pink cup in "
+        "the right area",
+        "(object_at_point green_block rubber_mat) (is_free green_block) (object_at_point blue_cup "
+        "cork_mat) (is_free blue_cup) (object_at_area pink_cup right_area) (is_free pink_cup)",
+    ),
+    (
+        "fruit",
+        "put the banana in the bowl, then push it to the middle and serve it",
+        "(on banana bowl) (object_at_area bowl overlap_area) (object_at_point bowl serve_point) "
+        "(lifting bowl left) (lifting bowl right)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("scene", "text", "expected"), CASES)
+def test_each_kind_of_sentence_reads_as_the_conventions_say(scene, text, expected):
+    assert read(scene, text) == goal(expected)
+
+
+@pytest.mark.parametrize(
+    ("scene", "text", "message"),
+    [
+        # ambiguous: the candidates are named
+        ("mats", "hand the cup to the person", "could mean yellow_cup, blue_cup or pink_cup"),
+        ("mats", "put the cup on the right on the cork mat", "could mean yellow_cup or blue_cup"),
+        ("water", "put the blue cup on the handover point", "could mean handover_1 or handover_2"),
+        # missing: what the scene has instead
+        (
+            "water",
+            "pour the green cup into the yellow cup",
+            "the scene's cups are blue_cup and yellow_cup",
+        ),
+        ("fruit", "put the pear in the bowl", "the scene has none; it has apple, banana and bowl"),
+        ("blocks", "put the mauve block on the tray", "could not place: 'mauve block'"),
+        # no serve point to hand things over at
+        ("blocks", "give the red block to the person", "no serve point"),
+        # words it cannot place, and what it reads
+        (
+            "water",
+            "florp the zingy wug",
+            "could not place: 'florp', 'zingy', 'wug'; the reader reads",
+        ),
+        ("blocks", "stack the red block on the blorp", "could not place: 'blorp'"),
+        # not English
+        ("water", "Stelle die blaue Tasse auf die Box", "not look like English"),
+        ("water", "\u628a\u84dd\u8272\u676f\u5b50\u653e\u5728\u76d2\u5b50\u4e0a", "not in English"),
+        ("water", "...", "no words"),
+        ("fruit", "pour the apple into the bowl", "the apple has no water"),
+    ],
+)
+def test_what_it_cannot_read_is_said_in_one_line(scene, text, message):
+    with pytest.raises(TranslationError, match=message) as caught:
+        translate_goal(generate(*SCENES[scene]).scene, text)
+    assert "\n" not in str(caught.value)
+
+
+def test_the_sentence_kinds_it_reads_are_listed():
+    for kind in ("X on Y", "X in Y", "towers", "pour", "serve", "put X back", "push", "lift"):
+        assert kind in READS
+
+
+def test_it_and_them_are_the_last_things_named():
+    assert read("fruit", "put the apple and the banana in the bowl and lift them") == goal(
+        "(on apple bowl) (on banana bowl) (lifting apple left) (lifting banana right)"
+    )
+    assert read("water", "fill the yellow cup and give it to the user") == goal(
+        "(has_water yellow_cup) (object_at_point yellow_cup serve_point)"
+    )
+
+
+def test_names_and_point_labels_are_references():
+    assert read("mats", "put green_block on rubber_mat") == goal(
+        "(object_at_point green_block rubber_mat) (is_free green_block)"
+    )
+    assert read("water", "place the blue mug on the store point of the brown box") == goal(
+        "(object_at_point blue_cup store_point) (is_free blue_cup)"
+    )
+
+
+def test_it_is_deterministic():
+    text = "put the banana in the bowl, then push it to the middle and serve it"
+    assert len({tuple(read("fruit", text)) for _ in range(5)}) == 1
