@@ -28,10 +28,8 @@ from llmmap.pipeline import problem_name
 from llmmap.plan.planners import get_planner
 from llmmap.problem.writer import get_writer
 from llmmap.tasks.model import Task
-from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.registry import PAPER_FAMILIES, generate
 from llmmap.tasks.stackblock import stackblock_task
-
-PAPER_FAMILIES = tuple(FAMILIES)
 
 
 class Measurement(BaseModel):

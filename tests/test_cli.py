@@ -17,13 +17,16 @@ def run_cli(*args) -> subprocess.CompletedProcess:
     )
 
 
-def test_tasks_lists_the_four_families(capsys):
+def test_tasks_lists_the_papers_four_families_and_the_three_mixed_ones(capsys):
     assert main(["tasks", "--json"]) == 0
     assert set(json.loads(capsys.readouterr().out)) == {
         "servewater",
         "servefruit",
         "stackblock-4",
         "stackblock-5",
+        "rearrange",
+        "serve-both",
+        "stack-and-serve",
     }
 
 

@@ -88,7 +88,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     from llmmap.evaluate.executors import EXECUTORS
     from llmmap.pipeline import DEFAULT_PLANNER
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S
-    from llmmap.tasks.registry import FAMILIES
+    from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES
 
     p = subparsers.add_parser(
         "bench",
@@ -100,9 +100,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--families",
         type=_names,
-        default=tuple(FAMILIES),
+        default=PAPER_FAMILIES,
         metavar="F,...",
-        help=f"task families (default: all, {','.join(FAMILIES)})",
+        help=f"task families (default: the paper's, {','.join(PAPER_FAMILIES)}; any of "
+        f"{','.join(FAMILIES)})",
     )
     p.add_argument(
         "--runs",

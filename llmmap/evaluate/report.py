@@ -32,6 +32,9 @@ TITLES = {
     "servefruit": "ServeFruit",
     "stackblock-4": "StackBlock-4",
     "stackblock-5": "StackBlock-5",
+    "rearrange": "Rearrange",
+    "serve-both": "ServeBoth",
+    "stack-and-serve": "StackAndServe",
 }
 PLANNER_METHODS = (m.LLM_MAP, m.LLM_P)
 NONE = "None."  # a table without rows, e.g. the failures of a bench where nothing failed

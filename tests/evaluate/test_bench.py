@@ -261,3 +261,13 @@ def test_retry_failed_needs_resume(tmp_path, capsys):
     code = main(["bench", "--families", "servewater", "--out", str(tmp_path), "--retry-failed"])
     assert code == 2
     assert "pass --resume too" in capsys.readouterr().err
+
+
+def test_the_mixed_families_bench_and_report(tmp_path):
+    out = tmp_path / "mixed"
+    code = main(["bench", "--families", "stack-and-serve", "--runs", "1", "--out", str(out)])
+    assert code == 0
+    records = read_records(out)
+    assert records and all(r.family == "stack-and-serve" and r.success for r in records)
+    assert main(["report", str(out), "-o", str(out / "report")]) == 0
+    assert "StackAndServe" in (out / "report" / "report.md").read_text()

@@ -91,8 +91,8 @@ CASES = [
     (
         "blocks",
         "stack red on yellow on pink on the tray",
-        "(object_at_point pink_block tray) (on yellow_block pink_block) (on red_block yellow_block) "
-        "(is_free red_block)",
+        "(object_at_point pink_block tray) (on yellow_block pink_block) "
+        "(on red_block yellow_block) (is_free red_block)",
     ),
     (
         "blocks",
