@@ -176,8 +176,11 @@ def test_the_sentence_kinds_it_reads_are_listed():
 
 
 def test_it_and_them_are_the_last_things_named():
-    assert read("fruit", "put the apple and the banana in the bowl and lift them") == goal(
-        "(on apple bowl) (on banana bowl) (lifting apple left) (lifting banana right)"
+    assert read("fruit", "take the apple and the banana and drop them in the bowl") == goal(
+        "(on apple bowl) (on banana bowl)"
+    )
+    assert read("fruit", "pick up the banana, then hold the apple too") == goal(
+        "(lifting banana right) (lifting apple left)"
     )
     assert read("water", "fill the yellow cup and give it to the user") == goal(
         "(has_water yellow_cup) (object_at_point yellow_cup serve_point)"

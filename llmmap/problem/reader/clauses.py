@@ -206,7 +206,12 @@ def _has_destination(clause: Sequence[Item]) -> bool:
 
 
 def _verbs(clause: Sequence[Item]) -> list[str]:
-    return [w for w in clause if isinstance(w, str) and w in W.VERBS]
+    """The verbs of a clause; 'make sure' and 'let me' ask nothing themselves."""
+    return [
+        w
+        for w, after in zip(clause, [*clause[1:], ""], strict=True)
+        if isinstance(w, str) and w in W.VERBS and not (w == "make" and after == "sure")
+    ]
 
 
 # ---- reading one clause -----------------------------------------------------------------
@@ -243,7 +248,9 @@ def roles_of(clause: Sequence[Item], sw: SceneWords) -> Roles:
     for item in clause:
         after_verb |= item == verb
         if isinstance(item, str):
-            if item in W.BACK_WORDS:
+            if item in W.VERBS:
+                prep = None  # "you to fill the cup": the cup comes after the verb
+            elif item in W.BACK_WORDS:
                 roles.back = True
             elif item in ("and", ",", "or") and isinstance(previous, Ref):
                 prep = last_prep  # "with the apple and the pear": both go with "with"
@@ -283,7 +290,7 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
     if ref.kind is RefKind.HANDS:
         roles.hands = ref.names
     elif ref.kind is RefKind.PERSON:
-        roles.recipient |= prep in (None, "to", "for", "towards", "toward")
+        roles.recipient |= prep in (None, "to", "for", "towards", "toward", "with")
     elif (
         previous is not None
         and previous.kind is RefKind.WATER
@@ -311,6 +318,7 @@ def _main_verb(clause: Sequence[Item]) -> str | None:
         W.LIFT_VERBS - {"keep"},
         W.WANT_VERBS,
         W.MOVE_VERBS | W.STACK_VERBS,
+        {"keep"},
     ):
         for v in verbs:
             if v in group:
@@ -361,28 +369,23 @@ def _water_asked(roles: Roles, sw: SceneWords) -> list[G.Request]:
 
 
 def _pour(roles: Roles, sw: SceneWords, fills: bool) -> list[G.Request]:
+    """Pour into the target from the source; 'fill X' makes X the target, and a cup with
+    water that comes 'with' or 'using' is the source ('fill the yellow cup using the blue')."""
     themes = [r for r in roles.themes if r.kind is RefKind.OBJECT]
+    asked = [r for r in _water_asked(roles, sw) if isinstance(r, G.Fill)]
+    with_water = [n for n in _objects(roles.contents) if sw.obj(n).has_water]
+    sources = with_water + _objects(roles.sources) + [r.source for r in asked if r.source]
     into = _objects([r for _, r in roles.destinations if r.kind is RefKind.OBJECT])
-    sources = _objects(roles.sources) + [
-        s.source for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.source
-    ]
-    targets = into + [
-        s.target for s in _water_asked(roles, sw) if isinstance(s, G.Fill) and s.target
-    ]
-    if fills and _objects(roles.contents):
-        # "fill the bowl with the apple": the apple goes in
-        return [G.PutIn(t, c) for c in _objects(themes) for t in _objects(roles.contents)]
+    targets = into + [r.target for r in asked if r.target]
+    contents = [n for n in _objects(roles.contents) if n not in with_water]
+    if fills and contents:  # "fill the bowl with the apple": the apple goes in
+        return [G.PutIn(t, c) for c in _objects(themes) for t in contents]
     if fills:
         targets = _objects(themes) + targets
     elif not sources:
         sources = _objects([t for t in themes if not t.pronoun]) or _objects(themes)
-    elif (
-        not targets
-        and len(themes) == 1
-        and not themes[0].pronoun
-        and themes[0].names[0] not in sources
-    ):
-        targets = _objects(themes)  # "pour the yellow cup full from the blue one"
+    elif not targets and len(themes) == 1 and not themes[0].pronoun:
+        targets = [n for n in themes[0].names if n not in sources]  # "pour the yellow cup full"
     source = sources[0] if sources else None
     return [G.Fill(t, source) for t in dict.fromkeys(targets)] or [G.Fill(None, source)]
 

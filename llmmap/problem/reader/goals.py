@@ -105,17 +105,12 @@ def goal_atoms(requests: Sequence[Request], sw: SceneWords) -> tuple[Atom, ...]:
 
 
 def _settled(requests: Sequence[Request]) -> list[Request]:
-    """A lift before a later move of the same thing is a step of that move, not a goal; what
-    the person wants is served only when no clause serves anything else."""
-    moved_later: set[str] = set()
-    kept: list[Request] = []
-    for r in reversed(requests):
-        if isinstance(r, Lift) and r.thing in moved_later:
-            continue
-        if isinstance(r, PutAt | PutBack | ToArea | Serve | PutOn | PutIn):
-            moved_later.add(r.thing)
-        kept.append(r)
-    kept.reverse()
+    """Lifting a thing that is also moved is a step of the move ('pick up the cup and put it
+    on the box'), not a goal; what the person wants is served only when nothing else is."""
+    moved = {
+        r.thing for r in requests if isinstance(r, PutAt | PutBack | ToArea | Serve | PutOn | PutIn)
+    }
+    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in moved)]
     serves = any(isinstance(r, Serve) for r in kept)
     return [
         Serve(r.thing) if isinstance(r, Wanted) else r

@@ -35,7 +35,7 @@ GENERIC_NOUNS = word_set("object thing item")
 # Things a table may hold but a scene may lack: named, so the error can say what it has instead.
 THING_NOUNS = word_set(
     "apple banana orange pear peach lemon plum kiwi mango cherry grape strawberry tomato "
-    "fork spoon knife bottle can ball book pen phone sponge towel toy jar vase cup mug glass "
+    "fork spoon knife bottle ball book pen phone sponge towel toy jar vase cup mug glass "
     "block cube brick bowl dish fruit"
 )
 MASS_NOUNS = word_set("fruit")  # "the fruit" is all of it
