@@ -199,10 +199,11 @@ def _ellipsis(previous: Sequence[Item], piece: Sequence[Item]) -> list[Item]:
 
 
 def _has_destination(clause: Sequence[Item]) -> bool:
+    """Whether the clause says where to (or with which hands): 'the cup on the mat'."""
     return any(
         isinstance(a, str) and a in W.DESTINATION_PREPS and isinstance(b, Ref)
         for a, b in zip(clause, clause[1:], strict=False)
-    )
+    ) or any(isinstance(r, Ref) and r.kind is RefKind.HANDS for r in clause)
 
 
 def _verbs(clause: Sequence[Item]) -> list[str]:

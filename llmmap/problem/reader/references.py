@@ -183,7 +183,7 @@ def _at(words: Sequence[str], i: int) -> str:
 def _hands(words: Sequence[str], i: int) -> Match:
     """'with both hands', 'using the left hand', 'in the right hand', 'two handed'."""
     j = i + 1 if _at(words, i) in ("with", "using", "in", "by") else i
-    j = _skip(words, j, W.word_set("the his her its their"))
+    j = _skip(words, j, W.word_set("the his her its their your my one"))
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which == "two" else None)
     noun = _at(words, j + 1)
@@ -342,6 +342,9 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
     noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
     if noun is None and word in ("one", "ones") and (ph.colour or ph.other):
         noun = "one"
+    compound = singular(_at(words, j + 1), sw.all_nouns)
+    if noun is not None and noun != "one" and compound is not None:
+        j, word, noun = j + 1, words[j + 1], compound  # "the fruit bowl" is a bowl
     if noun is None:
         thing = singular(word, W.THING_NOUNS)
         if thing is not None:
@@ -461,9 +464,14 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
     singles: list[Ref] = []  # object refs not part of a group, most recent last
     groups: list[tuple[str, ...]] = []
     last_object = -1
+    clause_start = 0  # how many singles were named before this clause began
     for item in items:
+        if isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS):
+            clause_start = len(singles)
         if isinstance(item, Ref) and item.kind in (RefKind.PRONOUN, RefKind.HOME, RefKind.WATER):
-            item = _resolved(item, singles, groups)
+            # "put the banana in it": it is not the banana, named in the same clause
+            earlier = singles[:clause_start] or singles
+            item = _resolved(item, earlier, groups)
         if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
             between = out[last_object + 1 :]
             if last_object >= 0 and between and all(w in (",", "and", "or") for w in between):
