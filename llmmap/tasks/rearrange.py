@@ -72,13 +72,21 @@ def goal(moves: Sequence[Move]) -> tuple[Atom, ...]:
 
 
 class _Plan(Frozen):
-    """One thing to move: its name, how it is called, where it starts and where it goes."""
+    """One thing to move: what it is, where it starts and where it goes."""
 
-    name: str
-    said: str
+    kind: str
+    colour: str
     start: Area
     goal: Area
     point: str | None  # None: the area
+
+    @property
+    def name(self) -> str:
+        return f"{self.colour}_{self.kind}"
+
+    @property
+    def said(self) -> str:
+        return f"the {self.colour} {self.kind}"
 
 
 def _plans(rng: random.Random, layout: Layout) -> list[_Plan]:
@@ -107,8 +115,8 @@ def _plans(rng: random.Random, layout: Layout) -> list[_Plan]:
         point = None if i == area_index else free[goal_area].pop()
         plans.append(
             _Plan(
-                name=f"{colour}_{kind}",
-                said=f"the {colour} {kind}",
+                kind=kind,
+                colour=colour,
                 start=start,
                 goal=goal_area,
                 point=point,
@@ -135,10 +143,11 @@ def generate(seed: int) -> Task:
     objects = tuple(
         make_object(
             p.name,
-            p.name.split("_")[1],
-            placer.place(p.start, SIZES[p.name.split("_")[1]]),
-            SIZES[p.name.split("_")[1]],
-            color=p.name.split("_")[0],
+            p.kind,
+            placer.place(p.start, SIZES[p.kind]),
+            SIZES[p.kind],
+            color=p.colour,
+            container=p.kind == "cup",
         )
         for p in plans
     )

@@ -89,7 +89,7 @@ _ORDER = (Fill, PutIn, Tower, PutOn, PutAt, PutBack, ToArea, Serve, Lift)
 
 
 def goal_atoms(requests: Sequence[Request], sw: SceneWords) -> tuple[Atom, ...]:
-    requests = _settled(requests)
+    requests = _settled(_later_wins(requests, sw))
     fills = _complete_fills([r for r in requests if isinstance(r, Fill)], sw)
     atoms: list[Atom] = []
     for kind in _ORDER:
@@ -102,6 +102,55 @@ def goal_atoms(requests: Sequence[Request], sw: SceneWords) -> tuple[Atom, ...]:
             for r in mine:
                 atoms += _atoms(r, sw)
     return _consistent(atoms, sw)
+
+
+_PLACING = (PutAt, PutBack, ToArea, Serve, PutOn, PutIn, Lift)
+
+
+def _later_wins(requests: Sequence[Request], sw: SceneWords) -> list[Request]:
+    """'Move the cup to the right, then push it back to the left': where a later request puts
+    a thing somewhere an earlier one cannot also hold, the later one is meant."""
+    kept: list[Request] = []
+    for r in requests:
+        if isinstance(r, _PLACING):
+            new = _placing_atoms(r, sw)
+            kept = [
+                k
+                for k in kept
+                if not (
+                    isinstance(k, _PLACING)
+                    and k.thing == r.thing
+                    and _clash(_placing_atoms(k, sw) | new, r.thing, sw)
+                )
+            ]
+        kept.append(r)
+    return kept
+
+
+def _placing_atoms(r: Request, sw: SceneWords) -> set[Atom]:
+    if isinstance(r, PutIn):
+        return {Atom("on", (r.thing, r.container))}
+    return set(_atoms(r, sw))
+
+
+def _clash(atoms: set[Atom], thing: str, sw: SceneWords) -> bool:
+    """Whether one thing cannot have all these at once: two places, two supports, held and
+    free, free at a point where nothing may be let go."""
+    mine = [a for a in atoms if a.args[0] == thing]
+    points = {a.args[1] for a in mine if a.predicate == "object_at_point"}
+    areas = {a.args[1] for a in mine if a.predicate == "object_at_area"}
+    supports = {a.args[1] for a in mine if a.predicate == "on"}
+    free = any(a.predicate == "is_free" for a in mine)
+    held = any(a.predicate == "lifting" for a in mine)
+    kept_held = any(p in sw.names and not sw.point(p).releasable for p in points)
+    return (
+        len(points) > 1
+        or len(areas) > 1
+        or len(supports) > 1
+        or bool(points and supports)
+        or any(p in sw.area and sw.area[p] not in areas for p in points if areas)
+        or (free and (held or kept_held))
+    )
 
 
 def _settled(requests: Sequence[Request]) -> list[Request]:

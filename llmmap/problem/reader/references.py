@@ -412,12 +412,13 @@ def _candidates(
     if ph.side:
         objects = [o for o in objects if sw.area[o.name] == ph.side]
     names = tuple(o.name for o in objects)
-    if len(names) > 1 and not ph.plural:
-        qualified = _area_after(words, end)
-        if qualified:
-            area, end = qualified
-            names = tuple(n for n in names if sw.area[n] == area)
-            text = " ".join(words[_first_content(words, ph.start, end) : end])
+    qualified = _area_after(words, end) if len(names) > 1 else None
+    if qualified and ph.plural and _at(words, qualified[1]) not in W.DESTINATION_PREPS:
+        qualified = None  # "put the cups on the left": where to, unless a place follows
+    if qualified:
+        area, end = qualified
+        names = tuple(n for n in names if sw.area[n] == area)
+        text = " ".join(words[_first_content(words, ph.start, end) : end])
     if not names:
         raise _missing(text, ph.head, sw)
     if len(names) > 1 and not ph.plural:
