@@ -7,7 +7,7 @@ from typing import Protocol
 from llmmap.errors import InputError
 from llmmap.pddl.model import Problem
 from llmmap.problem.initial_state import initial_atoms, scene_objects
-from llmmap.problem.translator import translate_goal
+from llmmap.problem.reader import translate_goal
 from llmmap.scene.model import Scene
 from llmmap.scene.recognizer import recognize
 
@@ -23,7 +23,7 @@ class ProblemWriter(Protocol):
 
 
 class BuiltinProblemWriter:
-    """Initial state from the recognized scene, goal from the rule-based translator."""
+    """Initial state from the recognized scene, goal from the built-in reader."""
 
     name = "builtin"
 

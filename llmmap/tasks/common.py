@@ -127,6 +127,32 @@ def in_front_of_human(human: Human, z: float) -> Position:
     return Position(x=FRONT_X, y=human.position.y, z=z)
 
 
+SERVE_Z = 1.0  # a served thing is held up in front of the human
+TRAY_SIZE = 0.18
+
+
+def serve_point(human: Human) -> ScenePoint:
+    """Where things are held out to the human; nothing may be let go there."""
+    return ScenePoint(
+        name="serve_point",
+        kind=PointKind.SERVE,
+        label="the serve point in front of the human",
+        position=in_front_of_human(human, SERVE_Z),
+        releasable=False,
+    )
+
+
+def tray_before(human: Human) -> ScenePoint:
+    at = in_front_of_human(human, TABLE_Z + 0.01)
+    return ScenePoint(
+        name="tray",
+        kind=PointKind.TRAY,
+        label="the tray in front of the human",
+        position=at,
+        bbox=bbox_for(at, TRAY_SIZE),
+    )
+
+
 def oxford_join(words: Sequence[str], last: str = "and") -> str:
     """Return 'a', 'a and b' or 'a, b and c', as people list things."""
     if len(words) <= 1:

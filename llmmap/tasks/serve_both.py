@@ -7,7 +7,7 @@ import random
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.model import Area, Frozen, PointKind, Scene, ScenePoint
+from llmmap.scene.model import Area, Frozen, Scene
 from llmmap.tasks import servefruit, servewater
 from llmmap.tasks.common import (
     HUMAN_WORDS,
@@ -16,9 +16,8 @@ from llmmap.tasks.common import (
     hand_origins,
     handover_points,
     human_in_front_of,
-    in_front_of_human,
-    make_object,
     pick_variant,
+    serve_point,
 )
 from llmmap.tasks.model import ServeBothTarget, Task
 
@@ -27,7 +26,6 @@ DESCRIPTION = (
     "put the apple and the banana in the bowl and pour the blue cup into the yellow cup; then "
     "hand the human either the yellow cup or the bowl (with both hands)"
 )
-SERVE_Z = 1.0
 
 
 class Layout(Frozen):
@@ -103,45 +101,10 @@ def generate(seed: int) -> Task:
     human_area = Area.OVERLAP if layout.served == "bowl" else rng.choice(list(Area))
     human = human_in_front_of(rng, human_area)
     placer = Placer(rng, [*fixed_spots(), (servefruit.TABLE_CENTRE, servefruit.BOWL_SIZE)])
-    bowl = make_object(
-        "bowl",
-        "bowl",
-        placer.place(layout.bowl, servefruit.BOWL_SIZE),
-        servefruit.BOWL_SIZE,
-        color="red",
-        graspable=False,
-        bulky=True,
-        container=True,
-    )
-    fruit = tuple(
-        make_object(
-            name,
-            "fruit",
-            placer.place(layout.fruit, servefruit.FRUIT_SIZE[name]),
-            servefruit.FRUIT_SIZE[name],
-            color=servefruit.FRUIT_COLOR[name],
-        )
-        for name in ("apple", "banana")
-    )
-    cups = tuple(
-        make_object(
-            f"{colour}_cup",
-            "cup",
-            placer.place(area, servewater.CUP_SIZE),
-            servewater.CUP_SIZE,
-            color=colour,
-            container=True,
-            has_water=colour == "blue",
-        )
-        for colour, area in (("blue", layout.blue), ("yellow", layout.yellow))
-    )
-    serve = ScenePoint(
-        name="serve_point",
-        kind=PointKind.SERVE,
-        label="the serve point in front of the human",
-        position=in_front_of_human(human, SERVE_Z),
-        releasable=False,
-    )
+    bowl = servefruit.make_bowl(placer, layout.bowl)
+    fruit = servefruit.make_fruit(placer, layout.fruit, layout.fruit)
+    cups = servewater.make_cups(placer, layout.blue, layout.yellow)
+    serve = serve_point(human)
     scene = Scene(
         objects=(*fruit, bowl, *cups),
         points=(*hand_origins(), serve, *handover_points(releasable=True)),

@@ -7,7 +7,7 @@ from collections.abc import Iterable
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.model import Area, Frozen, PointKind, Position, Scene, ScenePoint
+from llmmap.scene.model import Area, Frozen, PointKind, Position, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import (
     HUMAN_WORDS,
     Placer,
@@ -15,9 +15,9 @@ from llmmap.tasks.common import (
     hand_origins,
     handover_points,
     human_in_front_of,
-    in_front_of_human,
     make_object,
     pick_variant,
+    serve_point,
 )
 from llmmap.tasks.model import ServeFruitTarget, Task
 
@@ -29,7 +29,6 @@ DESCRIPTION = (
 FRUIT_COLOR = {"apple": "red", "banana": "yellow"}
 FRUIT_SIZE = {"apple": 0.07, "banana": 0.14}
 BOWL_SIZE = 0.16
-SERVE_Z = 1.0
 
 
 class Layout(Frozen):
@@ -73,23 +72,22 @@ def goal(fruits: Iterable[str], bowl: str, serve: str) -> tuple[Atom, ...]:
     )
 
 
-def generate(seed: int) -> Task:
-    rng = random.Random(seed)
-    layout = pick_variant(VARIANTS, seed)
-    # The bowl is served with both hands, which only meet in the overlap area.
-    human = human_in_front_of(rng, Area.OVERLAP)
-    placer = Placer(rng, [*fixed_spots(), (TABLE_CENTRE, BOWL_SIZE)])
-    bowl = make_object(
+def make_bowl(placer: Placer, area: Area) -> SceneObject:
+    """The red bowl: a container, too big for one hand."""
+    return make_object(
         "bowl",
         "bowl",
-        placer.place(layout.bowl, BOWL_SIZE),
+        placer.place(area, BOWL_SIZE),
         BOWL_SIZE,
         color="red",
         graspable=False,
         bulky=True,
         container=True,
     )
-    fruit = tuple(
+
+
+def make_fruit(placer: Placer, apple: Area, banana: Area) -> tuple[SceneObject, ...]:
+    return tuple(
         make_object(
             name,
             "fruit",
@@ -97,15 +95,19 @@ def generate(seed: int) -> Task:
             FRUIT_SIZE[name],
             color=FRUIT_COLOR[name],
         )
-        for name, area in (("apple", layout.apple), ("banana", layout.banana))
+        for name, area in (("apple", apple), ("banana", banana))
     )
-    serve = ScenePoint(
-        name="serve_point",
-        kind=PointKind.SERVE,
-        label="the serve point in front of the human",
-        position=in_front_of_human(human, SERVE_Z),
-        releasable=False,
-    )
+
+
+def generate(seed: int) -> Task:
+    rng = random.Random(seed)
+    layout = pick_variant(VARIANTS, seed)
+    # The bowl is served with both hands, which only meet in the overlap area.
+    human = human_in_front_of(rng, Area.OVERLAP)
+    placer = Placer(rng, [*fixed_spots(), (TABLE_CENTRE, BOWL_SIZE)])
+    bowl = make_bowl(placer, layout.bowl)
+    fruit = make_fruit(placer, layout.apple, layout.banana)
+    serve = serve_point(human)
     # Fruit may not be let go in the overlap except into the bowl; the bowl is pushed to
     # the table's centre, the one overlap point where something may be left.
     handovers = handover_points(releasable=False)

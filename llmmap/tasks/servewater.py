@@ -7,7 +7,7 @@ import random
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
 from llmmap.scene.camera import bbox_for
-from llmmap.scene.model import Area, Frozen, PointKind, Scene, ScenePoint
+from llmmap.scene.model import Area, Frozen, PointKind, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import (
     HUMAN_WORDS,
     TABLE_Z,
@@ -16,9 +16,9 @@ from llmmap.tasks.common import (
     hand_origins,
     handover_points,
     human_in_front_of,
-    in_front_of_human,
     make_object,
     pick_variant,
+    serve_point,
 )
 from llmmap.tasks.model import ServeWaterTarget, Task
 
@@ -30,7 +30,6 @@ DESCRIPTION = (
 CUP_SIZE = 0.07
 BOX_SIZE = 0.12
 BOX_HEIGHT = 0.1
-SERVE_Z = 1.0
 
 
 class Layout(Frozen):
@@ -77,6 +76,22 @@ def goal(source: str, target: str, store: str, serve: str) -> tuple[Atom, ...]:
     )
 
 
+def make_cups(placer: Placer, blue: Area, yellow: Area) -> tuple[SceneObject, ...]:
+    """The blue cup, full of water, and the empty yellow one, placed in these areas."""
+    return tuple(
+        make_object(
+            f"{color}_cup",
+            "cup",
+            placer.place(area, CUP_SIZE),
+            CUP_SIZE,
+            color=color,
+            container=True,
+            has_water=color == "blue",
+        )
+        for color, area in (("blue", blue), ("yellow", yellow))
+    )
+
+
 def generate(seed: int) -> Task:
     rng = random.Random(seed)
     layout = pick_variant(VARIANTS, seed)
@@ -90,25 +105,8 @@ def generate(seed: int) -> Task:
         position=box.model_copy(update={"z": TABLE_Z + BOX_HEIGHT}),
         bbox=bbox_for(box, BOX_SIZE),
     )
-    serve = ScenePoint(
-        name="serve_point",
-        kind=PointKind.SERVE,
-        label="the serve point in front of the human",
-        position=in_front_of_human(human, SERVE_Z),
-        releasable=False,
-    )
-    cups = tuple(
-        make_object(
-            f"{color}_cup",
-            "cup",
-            placer.place(area, CUP_SIZE),
-            CUP_SIZE,
-            color=color,
-            container=True,
-            has_water=color == "blue",
-        )
-        for color, area in (("blue", layout.blue), ("yellow", layout.yellow))
-    )
+    serve = serve_point(human)
+    cups = make_cups(placer, layout.blue, layout.yellow)
     scene = Scene(
         objects=cups,
         points=(*hand_origins(), store, serve, *handover_points(releasable=True)),

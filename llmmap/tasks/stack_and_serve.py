@@ -7,21 +7,20 @@ from collections.abc import Callable, Sequence
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.camera import bbox_for
-from llmmap.scene.model import Area, Frozen, PointKind, Scene, ScenePoint
+from llmmap.scene.model import Area, Frozen, Scene
 from llmmap.tasks import stackblock
 from llmmap.tasks.common import (
     HUMAN_WORDS,
-    TABLE_Z,
     Placer,
     fixed_spots,
     hand_origins,
     handover_points,
     human_in_front_of,
-    in_front_of_human,
     make_object,
     oxford_join,
     pick_variant,
+    serve_point,
+    tray_before,
 )
 from llmmap.tasks.model import StackAndServeTarget, Task
 
@@ -32,7 +31,6 @@ DESCRIPTION = (
 )
 CUP_COLOURS = ("green", "yellow", "blue")
 CUP_SIZE = 0.07
-SERVE_Z = 1.0
 
 
 class Layout(Frozen):
@@ -81,21 +79,8 @@ def generate(seed: int) -> Task:
         color=cup_colour,
         container=True,
     )
-    tray_at = in_front_of_human(human, TABLE_Z + 0.01)
-    tray = ScenePoint(
-        name="tray",
-        kind=PointKind.TRAY,
-        label="the tray in front of the human",
-        position=tray_at,
-        bbox=bbox_for(tray_at, stackblock.TRAY_SIZE),
-    )
-    serve = ScenePoint(
-        name="serve_point",
-        kind=PointKind.SERVE,
-        label="the serve point in front of the human",
-        position=in_front_of_human(human, SERVE_Z),
-        releasable=False,
-    )
+    tray = tray_before(human)
+    serve = serve_point(human)
     scene = Scene(
         objects=(*blocks, cup),
         points=(*hand_origins(), *handover_points(releasable=True), tray, serve),

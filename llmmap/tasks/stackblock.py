@@ -8,27 +8,24 @@ from collections.abc import Callable, Sequence
 from llmmap.errors import InputError
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.camera import bbox_for
-from llmmap.scene.model import Area, Frozen, PointKind, Scene, ScenePoint
+from llmmap.scene.model import Area, Frozen, Scene
 from llmmap.tasks.common import (
     HUMAN_WORDS,
-    TABLE_Z,
     Placer,
     fixed_spots,
     hand_origins,
     handover_points,
     human_in_front_of,
-    in_front_of_human,
     make_object,
     oxford_join,
     pick_variant,
+    tray_before,
 )
 from llmmap.tasks.model import StackBlockTarget, Task
 
 PALETTE = ("red", "yellow", "purple", "black", "green", "blue", "orange", "white", "pink", "brown")
 SHAPES = {4: ((2, 2), (3, 1), (4, 0)), 5: ((2, 3), (4, 1), (5, 0))}
 BLOCK_SIZE = 0.05
-TRAY_SIZE = 0.18
 NUMBER = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
 Pile = tuple[str, ...]  # colours, bottom first
@@ -98,14 +95,7 @@ def _generate(seed: int, family: str, layout: Layout) -> Task:
         make_object(f"{c}_block", "block", placer.place(area, BLOCK_SIZE), BLOCK_SIZE, color=c)
         for c, area in zip(blocks, areas, strict=True)
     )
-    tray_at = in_front_of_human(human, TABLE_Z + 0.01)
-    tray = ScenePoint(
-        name="tray",
-        kind=PointKind.TRAY,
-        label="the tray in front of the human",
-        position=tray_at,
-        bbox=bbox_for(tray_at, TRAY_SIZE),
-    )
+    tray = tray_before(human)
     scene = Scene(
         objects=objects,
         points=(*hand_origins(), *handover_points(releasable=True), tray),
