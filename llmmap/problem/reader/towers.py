@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from llmmap.errors import TranslationError
+from llmmap.problem.reader import words as W
 from llmmap.problem.reader.references import Item, Ref, RefKind
 from llmmap.problem.reader.words import word_set
 
@@ -142,6 +143,8 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         return []
     points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
     shared = points[0] if len(points) == 1 else None
+    if not _builds(toks):  # "put the red and the blue block on the tray": side by side
+        return [Pile((m.block,), m.point or shared) for m in mentions]
     piles = [
         Pile(tuple(_order(toks, group)), _pile_point(group) or shared)
         for group in _group(toks, mentions)
@@ -152,6 +155,27 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     if twice:
         raise TranslationError(f"the {' and '.join(twice)} are named in two piles")
     return piles
+
+
+_ORDER_SYMS = {
+    Sym.UP,
+    Sym.DOWN,
+    Sym.ON_PREV,
+    Sym.THEN,
+    Sym.BOTTOM,
+    Sym.TOP,
+    Sym.BOTTOM_UP,
+    Sym.TOP_DOWN,
+    Sym.HARD,
+    Sym.ALONE,
+}
+_BUILD_WORDS = set(W.STACK_VERBS) | {"pile", "piles", "tower", "towers", "stack", "stacks"}
+
+
+def _builds(toks: Sequence[Tok]) -> bool:
+    """Whether the words build piles (an order word, 'stack', 'tower'), not just put things
+    down side by side."""
+    return any(t.sym in _ORDER_SYMS or t.text in _BUILD_WORDS for t in toks)
 
 
 def _joined(piles: list[Pile]) -> list[Pile]:
