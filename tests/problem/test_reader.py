@@ -196,6 +196,26 @@ def test_names_and_point_labels_are_references():
     )
 
 
+def test_handover_points_by_number_or_ordinal():
+    for text in ("the second handover point", "handover point two", "handover_2"):
+        assert read("blocks", f"put the red block on {text}") == goal(
+            "(object_at_point red_block handover_2) (is_free red_block)"
+        )
+
+
+def test_things_put_on_a_point_with_no_order_word_stand_side_by_side():
+    assert read("blocks", "put the red block and the yellow block on the tray") == goal(
+        "(object_at_point red_block tray) (is_free red_block) "
+        "(object_at_point yellow_block tray) (is_free yellow_block)"
+    )
+
+
+def test_a_later_place_for_the_same_thing_is_the_one_meant():
+    assert read("mats", "move the green block to the right, then push it back to the left") == (
+        goal("(object_at_area green_block left_area)")
+    )
+
+
 def test_it_is_deterministic():
     text = "put the banana in the bowl, then push it to the middle and serve it"
     assert len({tuple(read("fruit", text)) for _ in range(5)}) == 1

@@ -260,9 +260,12 @@ def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
         if _at(words, j) == p.name:
             return Ref(RefKind.POINT, (p.name,), tuple(words[i : j + 1])), j + 1
     best, found = 0, []
+    spellings = [words, *_numbered(words, j)]
     for p in sw.scene.points:
         n = max(
-            _phrase_run(words, j, phrase, point_heads(p)) for phrase in sw.point_phrases[p.name]
+            _phrase_run(spelled, j, phrase, point_heads(p))
+            for phrase in sw.point_phrases[p.name]
+            for spelled in spellings
         )
         if n > best:
             best, found = n, [p.name]
@@ -281,6 +284,23 @@ def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
         if more and more[0].names == tuple(found):
             end = more[1]
     return Ref(RefKind.POINT, tuple(found), tuple(words[i:end])), end
+
+
+_ORDINALS = {"first": "1", "second": "2", "third": "3", "one": "1", "two": "2", "three": "3"}
+
+
+def _numbered(words: Sequence[str], j: int) -> list[list[str]]:
+    """'the first handover point' and 'handover point two' spelled as 'handover point 1' and
+    'handover point 2', word for word, so a label with the number matches."""
+    out = []
+    if _at(words, j) in _ORDINALS and _at(words, j + 1) in W.POINT_KIND_WORDS["handover"]:
+        k = j + 3 if _at(words, j + 2) == "point" else j + 2
+        out.append([*words[:j], *words[j + 1 : k], _ORDINALS[words[j]], *words[k:]])
+    for k in range(j + 1, min(j + 4, len(words))):
+        if words[k] in _ORDINALS:
+            out.append([*words[:k], _ORDINALS[words[k]], *words[k + 1 :]])
+            break
+    return out
 
 
 _TRAILING = W.word_set("the of on in at to where is a an and")
