@@ -4,8 +4,9 @@ One reader for every task, built from three steps:
 
 1. `references` finds the phrases that name scene things ("the cup on the left", "the
    brown box", "it") and resolves them against the scene;
-2. `clauses` cuts the instruction into clauses and reads each for a request (pour, serve,
-   put, push, lift, a tower ...), from its verb and the roles of what it names;
+2. `segments` cuts the instruction into clauses, and hands tower descriptions to `towers`;
+   `clauses` reads every other clause for a request (pour, serve, put, push, lift ...) from
+   its verb and the roles of what it names;
 3. `goals` turns the requests into goal atoms by the project's goal conventions.
 
 It is deterministic and errs loudly: a thing the scene lacks, a name that fits several
@@ -17,8 +18,9 @@ from __future__ import annotations
 from llmmap.errors import TranslationError
 from llmmap.pddl.model import Atom
 from llmmap.problem.reader import goals as G
-from llmmap.problem.reader.clauses import READS, cannot_read, clauses, read_clause, split_towers
+from llmmap.problem.reader.clauses import read_clause
 from llmmap.problem.reader.references import SceneWords, chunk, resolve_pronouns
+from llmmap.problem.reader.segments import READS, cannot_read, clauses, split_towers
 from llmmap.problem.reader.tokens import words_of
 from llmmap.problem.reader.towers import read_piles
 from llmmap.scene.model import Scene

@@ -1,11 +1,9 @@
-"""Clauses: the instruction cut at 'and', 'then', commas and full stops, each read for the
-request it makes.
+"""One clause, read for the request it makes.
 
-Clauses that only name blocks (and points, and the person) with no other verb than a
-building one form a tower description, read as a whole by `towers`.  Every other clause
-is read by its main verb and the roles of the things it names: what is moved (the theme),
-where to (after 'to', 'into', 'on' ...), from where ('from', 'out of'), with what ('with'),
-by which hands, and for whom.  The destination decides what a plain "put" asks for.
+A clause is read by its main verb and the roles of the things it names: what is moved (the
+theme), where to (after 'to', 'into', 'on' ...), from where ('from', 'out of'), with what
+('with', 'using'), by which hands, and for whom.  The destination decides what a plain "put"
+asks for: a point, an area, into a container, onto a block, or to the person.
 """
 
 from __future__ import annotations
@@ -16,206 +14,9 @@ from dataclasses import dataclass, field
 from llmmap.errors import TranslationError
 from llmmap.problem.reader import goals as G
 from llmmap.problem.reader import words as W
-from llmmap.problem.reader.references import Item, Ref, RefKind, SceneWords, quoted
+from llmmap.problem.reader.references import Item, Ref, RefKind, SceneWords
+from llmmap.problem.reader.segments import cannot_read, verbs_of
 from llmmap.problem.reader.towers import TOWER_WORDS
-
-READS = (
-    "X on Y; X in Y; towers (X on Y on Z, top to bottom, bottom up, first ... then ...); "
-    "pour or fill A into B; give, hand, serve or bring X to the person; put X back, or store X "
-    "on a point; push or slide X to an area or point; lift or hold X (with both hands, or the "
-    "left or right hand); put X in an area -- joined by 'and', 'then', commas or sentences"
-)
-
-
-def cannot_read(words: Sequence[str]) -> TranslationError:
-    return TranslationError(f"could not place: {quoted(words)}; the reader reads: {READS}")
-
-
-# ---- cutting the instruction ------------------------------------------------------------
-
-
-def _is_break(item: Item) -> bool:
-    return isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS)
-
-
-def pieces(items: Sequence[Item]) -> list[tuple[int, int]]:
-    """The spans of the clauses between breaks, breaks left out."""
-    spans, start = [], 0
-    for i, item in enumerate([*items, "."]):
-        if _is_break(item):
-            if i > start:
-                spans.append((start, i))
-            start = i + 1
-    return spans
-
-
-def split_towers(items: Sequence[Item], sw: SceneWords) -> tuple[list[list[Item]], list[Item]]:
-    """Return the tower descriptions (runs of block-only clauses) and the other items."""
-    blocks_named = sum(_block_ref(i, sw) for i in items)
-    kinds: list[tuple[tuple[int, int], str]] = []
-    for span in pieces(items):
-        clause = items[span[0] : span[1]]
-        kind = _clause_kind(clause, sw, blocks_named)
-        if kind == "tower" and not _verbs(clause) and kinds and kinds[-1][1] == "other":
-            between = items[kinds[-1][0][1] : span[0]]
-            if not any(w in W.SENTENCE_ENDS for w in between if isinstance(w, str)):
-                kind = "other"  # "move the cup to the plate, the block to the mat"
-        kinds.append((span, kind))
-    towers: list[list[Item]] = []
-    rest: list[Item] = list(items)
-    run: list[tuple[tuple[int, int], str]] = []
-    for span, kind in [*kinds, ((len(items), len(items)), "other")]:
-        if kind != "other":
-            run.append((span, kind))
-            continue
-        if any(k == "tower" for _, k in run):
-            start, end = run[0][0][0], run[-1][0][1]
-            _refuse_unknown_after_relations(items[start:end], sw)
-            towers.append(list(items[start:end]))
-            # Full stops keep the clauses around it apart; its verb stays for a list that goes
-            # on after it: "put the block on the mat, the cup on the plate".
-            verbs = _verbs(items[start:end])
-            rest[start:end] = ["."] * (end - start - 1) + (verbs[:1] or ["."])
-        run = []
-    return towers, rest
-
-
-_RELATIONS = W.DESTINATION_PREPS | W.word_set("under below beneath underneath above")
-
-
-def _refuse_unknown_after_relations(items: Sequence[Item], sw: SceneWords) -> None:
-    """'the red block over the florp': an unknown word where a block or point should be."""
-    for i, item in enumerate(items):
-        if not (isinstance(item, str) and item in _RELATIONS):
-            continue
-        after = [w for w in items[i + 1 : i + 3] if w not in ("the", "a", "an")]
-        word = after[0] if after else None
-        if isinstance(word, str) and word.isalpha() and word not in sw.known | TOWER_WORDS:
-            raise cannot_read([word])
-
-
-def _block_ref(item: Item, sw: SceneWords) -> bool:
-    return (
-        isinstance(item, Ref)
-        and item.kind is RefKind.OBJECT
-        and all(sw.obj(n).kind == "block" for n in item.names)
-    )
-
-
-def _clause_kind(clause: Sequence[Item], sw: SceneWords, blocks_named: int) -> str:
-    """'tower' (blocks only, built), 'neutral' (names nothing, asks nothing) or 'other'."""
-    words = {w for w in clause if isinstance(w, str)}
-    if words & (W.VERBS - W.TOWER_VERBS) or words & W.BACK_WORDS:
-        return "other"
-    tower = bool(words & W.PILE_NOUNS)
-    for i, item in enumerate(clause):
-        if isinstance(item, str):
-            continue
-        if item.kind is RefKind.OBJECT:
-            if not _block_ref(item, sw):
-                return "other"
-            tower = True
-        elif item.kind is RefKind.POINT:
-            if not all(sw.point(n).releasable for n in item.names):
-                return "other"
-        elif item.kind is RefKind.AREA:
-            # "white in the middle" of a pile of three, not the middle of the table
-            pile_middle = item.words == ("the", "middle") and clause[i - 1 : i] == ["in"]
-            if not (pile_middle and blocks_named >= 3):
-                return "other"
-        elif item.kind is not RefKind.PERSON:
-            return "other"
-    return "tower" if tower else "neutral"
-
-
-def clauses(items: Sequence[Item]) -> list[list[Item]]:
-    """Cut at breaks; a piece without a verb belongs to the clause before it (a list goes on:
-    'put the apple, and the pear, in the bowl'), or at a sentence's start to the one after."""
-    out: list[list[Item]] = []
-    piece: list[Item] = []
-    joiner: list[Item] = []  # the break before the piece, kept where a list goes on
-    sentence_start = True
-    for item in [*items, "."]:
-        if not _is_break(item):
-            piece.append(item)
-            continue
-        if piece:
-            _place_piece(out, joiner, piece, sentence_start)
-            sentence_start, joiner = False, []
-        piece = []
-        joiner.append(item)
-        if item in W.SENTENCE_ENDS:
-            sentence_start, joiner = True, []
-    return [c for c in out if c]
-
-
-def _place_piece(
-    out: list[list[Item]], joiner: list[Item], piece: list[Item], sentence_start: bool
-) -> None:
-    if out and not _verbs(out[-1]) and _verbs(piece) and not sentence_start:
-        out[-1] += piece  # the subject before: "the blue cup, it goes back to the box"
-    elif out and _verbs(out[-1]) and _is_ellipsis(piece):
-        out.append(_ellipsis(out[-1], piece))
-    elif _verbs(piece) or not out or sentence_start:
-        out.append(piece)
-    elif (
-        _verbs(out[-1])
-        and _has_destination(out[-1])
-        and _has_destination(piece)
-        and isinstance(piece[0], Ref)
-    ):
-        # "put the cup on the mat, the block on the plate": the same verb again
-        out.append([_verbs(out[-1])[0], *piece])
-    else:
-        out[-1] += [*joiner, *piece]
-
-
-_ELLIPSIS = W.word_set("too also well so does do likewise")
-
-
-def _is_ellipsis(piece: Sequence[Item]) -> bool:
-    """'so does the banana', 'the apple too', 'the pear as well'."""
-    words = [w for w in piece if isinstance(w, str)]
-    refs = [r for r in piece if isinstance(r, Ref)]
-    return (
-        bool(refs)
-        and bool(words)
-        and set(words) <= _ELLIPSIS | {"as"}
-        and (
-            words[-1] in ("too", "also", "well", "likewise")
-            or words[:2] in (["so", "does"], ["so", "do"])
-        )
-    )
-
-
-def _ellipsis(previous: Sequence[Item], piece: Sequence[Item]) -> list[Item]:
-    """The clause before, said again of the things in the piece."""
-    refs = [r for r in piece if isinstance(r, Ref)]
-    verb = _verbs(previous)[0]
-    start = next(
-        (i for i, w in enumerate(previous) if isinstance(w, str) and w in _PREPS), len(previous)
-    )
-    return [verb, *refs, *previous[start:]]
-
-
-def _has_destination(clause: Sequence[Item]) -> bool:
-    """Whether the clause says where to (or with which hands): 'the cup on the mat'."""
-    return any(
-        isinstance(a, str) and a in W.DESTINATION_PREPS and isinstance(b, Ref)
-        for a, b in zip(clause, clause[1:], strict=False)
-    ) or any(isinstance(r, Ref) and r.kind is RefKind.HANDS for r in clause)
-
-
-def _verbs(clause: Sequence[Item]) -> list[str]:
-    """The verbs of a clause; 'make sure' and 'let me' ask nothing themselves."""
-    return [
-        w
-        for w, after in zip(clause, [*clause[1:], ""], strict=True)
-        if isinstance(w, str) and w in W.VERBS and not (w == "make" and after == "sure")
-    ]
-
-
-# ---- reading one clause -----------------------------------------------------------------
 
 
 @dataclass
@@ -239,45 +40,53 @@ class Roles:
         return (towards or [r for _, r in self.destinations])[-1]
 
 
-_PREPS = W.DESTINATION_PREPS | W.SOURCE_PREPS | W.WITH_PREPS | {"for", "of", "front"}
-
-
 def roles_of(clause: Sequence[Item], sw: SceneWords) -> Roles:
-    roles, prep, previous, last_prep = Roles(), None, None, None
-    verb = _main_verb(clause)
-    after_verb = False
-    for item in clause:
-        after_verb |= item == verb
+    """Walk the clause: each preposition gives the role of the thing named after it."""
+    reader = _RoleReader(sw, main_verb(clause))
+    for i, item in enumerate(clause):
         if isinstance(item, str):
-            if item in W.VERBS:
-                prep = None  # "you to fill the cup": the cup comes after the verb
-            elif item in W.BACK_WORDS:
-                roles.back = True
-            elif item in ("and", ",", "or") and isinstance(previous, Ref):
-                prep = last_prep  # "with the apple and the pear": both go with "with"
-            elif item in W.CLAUSE_BREAKS:
-                prep = None  # "in the bowl first, then the apple": the apple is moved too
-            elif item in _PREPS and not (item == "of" and prep in ("out", "top", "front")):
-                prep = item
-            elif item == "top" and prep == "on":
-                prep = "onto"
-            elif item.isalpha() and item not in sw.known and item not in TOWER_WORDS:
-                roles.unplaced.append(item)
-                if prep in W.DESTINATION_PREPS | W.SOURCE_PREPS:
-                    raise cannot_read([item])
-            continue
-        if item.kind is RefKind.PERSON and not after_verb:
-            prep = "subject"  # "the person wants ...": who asks, not who receives
-        if (
-            item.kind is RefKind.WATER
-            and previous is not None
-            and clause[clause.index(item) - 1] is previous
-        ):
-            _unassign(roles, previous)  # "the blue cup's water": the cup holds it
-            roles.water_in.append(previous)
-        _assign(roles, item, prep, previous)
-        prep, previous, last_prep = None, item, prep
-    return roles
+            reader.word(item)
+        else:
+            reader.ref(item, follows_previous=i > 0 and clause[i - 1] is reader.previous)
+    return reader.roles
+
+
+class _RoleReader:
+    def __init__(self, sw: SceneWords, verb: str | None) -> None:
+        self.sw, self.verb = sw, verb
+        self.roles = Roles()
+        self.prep: str | None = None  # the preposition the next thing named comes after
+        self.last_prep: str | None = None  # the one the thing named before came after
+        self.previous: Ref | None = None
+        self.after_verb = False
+
+    def word(self, word: str) -> None:
+        self.after_verb |= word == self.verb
+        if word in W.VERBS:
+            self.prep = None  # "you to fill the cup": the cup comes after the verb
+        elif word in W.BACK_WORDS:
+            self.roles.back = True
+        elif word in ("and", ",", "or") and self.previous is not None:
+            self.prep = self.last_prep  # "with the apple and the pear": both go with "with"
+        elif word in W.CLAUSE_BREAKS:
+            self.prep = None  # "in the bowl first, then the apple": the apple is moved too
+        elif word in W.ROLE_PREPS and not (word == "of" and self.prep in ("out", "top", "front")):
+            self.prep = word
+        elif word == "top" and self.prep == "on":
+            self.prep = "onto"
+        elif word.isalpha() and word not in self.sw.known and word not in TOWER_WORDS:
+            self.roles.unplaced.append(word)
+            if self.prep in W.DESTINATION_PREPS | W.SOURCE_PREPS:
+                raise cannot_read([word])
+
+    def ref(self, ref: Ref, follows_previous: bool) -> None:
+        if ref.kind is RefKind.PERSON and not self.after_verb:
+            self.prep = "subject"  # "the person wants ...": who asks, not who receives
+        if ref.kind is RefKind.WATER and self.previous is not None and follows_previous:
+            _unassign(self.roles, self.previous)  # "the blue cup's water": the cup holds it
+            self.roles.water_in.append(self.previous)
+        _assign(self.roles, ref, self.prep, self.previous)
+        self.prep, self.previous, self.last_prep = None, ref, self.prep
 
 
 def _unassign(roles: Roles, ref: Ref) -> None:
@@ -308,9 +117,9 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
         roles.themes.append(ref)
 
 
-def _main_verb(clause: Sequence[Item]) -> str | None:
+def main_verb(clause: Sequence[Item]) -> str | None:
     """The verb that says the most: serve over pour over push over lift over put."""
-    verbs = _verbs(clause)
+    verbs = verbs_of(clause)
     for group in (
         W.SERVE_VERBS,
         W.POUR_VERBS | W.FILL_VERBS,
@@ -337,7 +146,7 @@ def _waters(refs: Sequence[Ref]) -> list[Ref]:
 
 def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
     roles = roles_of(clause, sw)
-    verb = _main_verb(clause)
+    verb = main_verb(clause)
     if verb is None:
         if roles.unplaced:
             raise cannot_read(roles.unplaced)

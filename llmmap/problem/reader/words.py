@@ -110,6 +110,7 @@ TOWER_VERBS = (
 DESTINATION_PREPS = word_set("to into in inside onto on at toward towards upon atop over")
 SOURCE_PREPS = word_set("from off out")
 WITH_PREPS = word_set("with using")
+ROLE_PREPS = DESTINATION_PREPS | SOURCE_PREPS | WITH_PREPS | word_set("for of front")
 BACK_WORDS = word_set("back away")
 CLAUSE_BREAKS = word_set(", : and then after afterwards before once while next finally also plus")
 SENTENCE_ENDS = word_set(". ; ! ?")
