@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from llmmap.errors import TranslationError
+from llmmap.problem.initial_state import spot_name
 from llmmap.problem.reader import goals as G
 from llmmap.problem.reader import words as W
 from llmmap.problem.reader.references import Item, Ref, RefKind, SceneWords
@@ -256,19 +257,17 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
         )
     out: list[G.Request] = []
     for thing in things:
-        out += _put_one(thing, goal, sw, roles)
+        out += _put_one(thing, goal, sw)
     for water in _waters(roles.themes):
         out.append(G.Fill(goal.names[0], water.names[0] if water.names else None))
     return out
 
 
-def _put_one(thing: str, goal: Ref, sw: SceneWords, roles: Roles) -> list[G.Request]:
+def _put_one(thing: str, goal: Ref, sw: SceneWords) -> list[G.Request]:
     if goal.kind is RefKind.POINT:
-        return (
-            [G.PutAt(thing, n) for n in goal.names[:1]]
-            if len(goal.names) == 1 or not goal.plural
-            else [G.PutAt(thing, goal.names[0])]
-        )
+        # "put them back in their places": each in its own
+        own = spot_name(thing)
+        return [G.PutAt(thing, own if own in goal.names else goal.names[0])]
     if goal.kind is RefKind.AREA:
         return [G.ToArea(thing, goal.names[0])]
     if goal.kind is RefKind.OBJECT and len(goal.names) == 1:
