@@ -162,6 +162,7 @@ def test_each_kind_of_sentence_reads_as_the_conventions_say(scene, text, expecte
         ("water", "\u628a\u84dd\u8272\u676f\u5b50\u653e\u5728\u76d2\u5b50\u4e0a", "not in English"),
         ("water", "...", "no words"),
         ("fruit", "pour the apple into the bowl", "the apple has no water"),
+        ("blocks", "stack all the blocks on the tray", "say how the blocks stand"),
     ],
 )
 def test_what_it_cannot_read_is_said_in_one_line(scene, text, message):

@@ -116,6 +116,7 @@ def known_words(scene: Scene, sw: SceneWords) -> frozenset[str]:
     vocab |= {"hand", "hands", "arm", "arms", "its", "where", "was", "started", "original"}
     for o in scene.objects:
         vocab |= {o.name, *o.name.split("_"), *sw.nouns[o.name], o.color or ""}
+    vocab |= {plural for noun in list(vocab) for plural in (noun + "s", noun + "es")}
     for phrases in sw.point_phrases.values():
         vocab |= {w for phrase in phrases for w in phrase}
     return frozenset(vocab)
@@ -185,7 +186,7 @@ def _hands(words: Sequence[str], i: int) -> Match:
     j = i + 1 if _at(words, i) in ("with", "using", "in", "by") else i
     j = _skip(words, j, W.word_set("the his her its their your my one"))
     which = _at(words, j)
-    hands = W.HAND_WORDS.get(which) or (("left", "right") if which == "two" else None)
+    hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
     noun = _at(words, j + 1)
     if hands is None or noun not in ("hand", "hands", "arm", "arms", "handed"):
         return None

@@ -140,6 +140,11 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     toks = symbols(items)
     mentions = _mentions(toks)
     if not mentions:
+        if any(isinstance(i, Ref) and i.kind is RefKind.OBJECT and i.plural for i in items):
+            raise TranslationError(
+                "say how the blocks stand, e.g. 'the red block on the blue block', or 'from "
+                "bottom to top: red, blue, green'"
+            )
         return []
     points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
     shared = points[0] if len(points) == 1 else None
