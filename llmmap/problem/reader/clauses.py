@@ -208,6 +208,8 @@ def _serve(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     into = [n for _, r in roles.destinations if r.kind is RefKind.OBJECT for n in r.names]
     empty = [n for n in _objects(roles.water_in) if not sw.obj(n).has_water]
     containers = [n for n in into + served + empty if sw.obj(n).container]
+    if not containers and not served and _waters(roles.themes):
+        containers = _only_empty_cup(sw)  # "give the person water": in the empty cup
     contents = _objects(roles.contents) + [n for n in served if containers and n not in containers]
     if containers:
         for c in contents:
@@ -220,6 +222,11 @@ def _serve(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     if not served:
         raise TranslationError("could not tell what to hand to the person")
     return [*out, *(G.Serve(n) for n in served)]
+
+
+def _only_empty_cup(sw: SceneWords) -> list[str]:
+    empty = [o.name for o in sw.scene.objects if o.container and not o.bulky and not o.has_water]
+    return empty if len(empty) == 1 else []
 
 
 def _push(roles: Roles) -> list[G.Request]:
