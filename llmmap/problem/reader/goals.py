@@ -135,7 +135,7 @@ def _placing_atoms(r: Request, sw: SceneWords) -> set[Atom]:
 
 def _clash(atoms: set[Atom], thing: str, sw: SceneWords) -> bool:
     """Whether one thing cannot have all these at once: two places, two supports, held and
-    free, free at a point where nothing may be let go."""
+    free, held and resting on something, free at a point where nothing may be let go."""
     mine = [a for a in atoms if a.args[0] == thing]
     points = {a.args[1] for a in mine if a.predicate == "object_at_point"}
     areas = {a.args[1] for a in mine if a.predicate == "object_at_area"}
@@ -150,21 +150,19 @@ def _clash(atoms: set[Atom], thing: str, sw: SceneWords) -> bool:
         or bool(points and supports)
         or any(p in sw.area and sw.area[p] not in areas for p in points if areas)
         or (free and (held or kept_held))
+        or (held and bool(supports))
     )
 
 
 def _settled(requests: Sequence[Request]) -> list[Request]:
-    """Lifting a thing that is also moved is a step of the move ('pick up the cup and put it
-    on the box'), not a goal; what the person wants is served only when nothing else is."""
-    moved = {
-        r.thing for r in requests if isinstance(r, PutAt | PutBack | ToArea | Serve | PutOn | PutIn)
-    }
-    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in moved)]
-    serves = any(isinstance(r, Serve) for r in kept)
+    """A served thing is held already ('give the cup to the person, holding it'); what the
+    person wants is served only when nothing else is."""
+    served = {r.thing for r in requests if isinstance(r, Serve)}
+    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in served)]
     return [
         Serve(r.thing) if isinstance(r, Wanted) else r
         for r in kept
-        if not (isinstance(r, Wanted) and serves)
+        if not (isinstance(r, Wanted) and served)
     ]
 
 
