@@ -149,6 +149,9 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
     shared = points[0] if len(points) == 1 else None
     if not _builds(toks):  # "put the red and the blue block on the tray": side by side
+        nowhere = [said(m.block) for m in mentions if not (m.point or shared)]
+        if nowhere:
+            raise TranslationError(f"could not tell where to put the {', '.join(nowhere)}")
         return [Pile((m.block,), m.point or shared) for m in mentions]
     piles = [
         Pile(tuple(_order(toks, group)), _pile_point(group) or shared)
