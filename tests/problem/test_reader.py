@@ -105,6 +105,24 @@ CASES = [
         "(object_at_point purple_block tray) (on red_block purple_block) (is_free red_block) "
         "(object_at_point pink_block tray) (on yellow_block pink_block) (is_free yellow_block)",
     ),
+    (
+        "blocks",
+        "put the red block on the yellow block and then the purple block",
+        "(on red_block yellow_block) (on purple_block red_block) (is_free purple_block)",
+    ),
+    (
+        "blocks",
+        "Place the yellow block onto the tray. Now put the red block on top of it. Finally add "
+        "the pink block on top.",
+        "(object_at_point yellow_block tray) (on red_block yellow_block) (on pink_block red_block) "
+        "(is_free pink_block)",
+    ),
+    (
+        "blocks",
+        "put the red block on the yellow block, and the pink block on the purple block",
+        "(on red_block yellow_block) (is_free red_block) (on pink_block purple_block) "
+        "(is_free pink_block)",
+    ),
     # several at once, mixed
     (
         "blocks",

@@ -161,7 +161,7 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     used = [b for pile in piles for b in pile.blocks]
     twice = sorted({said(b) for b in used if used.count(b) > 1})
     if twice:
-        raise TranslationError(f"the {' and '.join(twice)} are named in two piles")
+        raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
 
 
@@ -192,6 +192,8 @@ def _joined(piles: list[Pile]) -> list[Pile]:
     out: list[Pile] = []
     for pile in piles:
         for i, before in enumerate(out):
+            if len(set(before.blocks) & set(pile.blocks)) != 1:
+                continue
             if before.blocks[-1] == pile.blocks[0]:
                 out[i] = Pile(before.blocks + pile.blocks[1:], before.point or pile.point)
                 break
@@ -320,6 +322,27 @@ def _relation(toks: Sequence[Tok], a: Mention, b: Mention) -> Sym | None:
     return Sym.DOWN if ops[-1] is Sym.DOWN else Sym.UP
 
 
+def _only_then(toks: Sequence[Tok], a: Mention, b: Mention) -> bool:
+    """Whether only 'then' (no 'on', 'under', 'on it') stands between two blocks."""
+    between = {t.sym for t in toks[a.at + 1 : b.at]}
+    return Sym.THEN in between and not between & {Sym.UP, Sym.DOWN} and not b.on_prev
+
+
+def _relations(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[Sym | None]:
+    """The relation of each block to the one before it; a bare 'then' says nothing of a block
+    whose own clause places it ('red onto blue, and then green onto red')."""
+    rels = []
+    for k, (a, b) in enumerate(zip(mentions, mentions[1:], strict=False)):
+        rel = _relation(toks, a, b)
+        if rel is not None and _only_then(toks, a, b) and k + 2 < len(mentions):
+            c = mentions[k + 2]
+            between = [t.sym for t in toks[b.at + 1 : c.at]]
+            if between and between[0] in (Sym.UP, Sym.DOWN):
+                rel = None
+        rels.append(rel)
+    return rels
+
+
 def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mention]]:
     """Split the named blocks into piles at 'another pile', at full stops, and at a point."""
     pairs = list(zip(mentions, mentions[1:], strict=False))
@@ -329,7 +352,7 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         or any(m.alone for m in mentions)
         or any(t.text in ("piles", "towers", "stacks", "columns") for t in toks)
     )
-    rels = [_relation(toks, a, b) for a, b in pairs]
+    rels = _relations(toks, mentions)
     groups = [[mentions[0]]]
     for k, ((a, b), gap) in enumerate(zip(pairs, gaps, strict=True)):
         rel = rels[k]
@@ -347,10 +370,10 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         )
         new = (
             Sym.HARD in gap
-            or (several and chains)
+            or chains
             or a.alone
             or b.alone
-            or (Sym.SOFT in gap and not b.on_prev)
+            or (Sym.SOFT in gap and not b.on_prev and not _goes_on_top(b))
             or (several and b.point is not None and rel is not Sym.DOWN)
             or (b.point is not None and here is not None and b.point != here)
         )
@@ -359,6 +382,11 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         else:
             groups[-1].append(b)
     return groups
+
+
+def _goes_on_top(m: Mention) -> bool:
+    """'Finally add the green block on top': on top of the pile before, not a pile of its own."""
+    return Sym.TOP in m.marks and m.point is None
 
 
 def _hints(toks: Sequence[Tok], start: int, end: int) -> set[Sym]:
@@ -390,11 +418,14 @@ def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
 
 def _ordered(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     pairs: list[tuple[str, str]] = []  # (upper, lower)
-    rels = []
-    for a, b in zip(group, group[1:], strict=False):
-        rel = _relation(toks, a, b)
-        rels.append(rel)
-        if rel is not None and a.block != b.block:
+    rels = _relations(toks, group)
+    for k, ((a, b), rel) in enumerate(zip(zip(group, group[1:], strict=False), rels, strict=True)):
+        if rel is None or a.block == b.block:
+            continue
+        if rel is Sym.UP and _only_then(toks, a, b) and k > 0:
+            # "pink on white, and then purple": on top of the pile so far, not on white
+            pairs.append((b.block, _ordered(toks, group[: k + 1])[-1]))
+        else:
             pairs.append((b.block, a.block) if rel is Sym.UP else (a.block, b.block))
     names = list(dict.fromkeys(m.block for m in group))
     bottom_up = _direction(toks, group, names, {r for r in rels if r is not None})

@@ -78,7 +78,7 @@ MOVE_VERBS = word_set(
     "put puts putting place places placing set sets setting lay laying leave leaving drop "
     "dropping move moves moving bring brings bringing take takes taking carry carries carrying "
     "get fetch transfer transferring go goes going is are be sits sit stands stand ends end rest "
-    "rests position load loading deposit stay stays lies lie belong belongs"
+    "rests position load loading deposit stay stays lies lie belong belongs add"
 )
 BRING_VERBS = word_set("bring brings bringing fetch carry carries carrying")
 STORE_VERBS = word_set("store stores storing stored stow return returns returning tidy")
@@ -103,7 +103,7 @@ TOWER_VERBS = (
     | WANT_VERBS
     | word_set(
         "put place set lay go goes is are be sits sit stands stand start finish top arrange end "
-        "ends stay stays lies lie"
+        "ends stay stays lies lie add"
     )
 )
 
