@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 from llmmap.render.draw import new_figure, save
 from llmmap.render.layout import HAND_EDGE, HAND_FILL, JOINT_FILL
-from llmmap.scene.model import Area, PointKind, Scene, SceneObject, ScenePoint
+from llmmap.scene.camera import Camera
+from llmmap.scene.model import Area, AreaLines, PointKind, Scene, SceneObject, ScenePoint
 from llmmap.scene.recognizer import recognize
 
 if TYPE_CHECKING:
@@ -47,7 +48,7 @@ class Mark:
     edge_width: float = 1.0
 
 
-def _object_mark(o: SceneObject, on_line: Area | None) -> Mark:
+def _object_mark(o: SceneObject, on_line: Area | None, lines: AreaLines) -> Mark:
     from matplotlib.colors import is_color_like
 
     marker, size = OBJECT_MARKERS.get(o.kind, UNKNOWN_OBJECT_MARKER)
@@ -56,7 +57,9 @@ def _object_mark(o: SceneObject, on_line: Area | None) -> Mark:
     # On a line the picture cannot tell which area counts; the recognizer's answer can.
     if on_line is not None:
         label += f" [{on_line.value}]"
-    return Mark(o.position.y, o.position.x, marker, size, face, label)
+    # A detector may give only a box: drawn where the default camera sees its centre.
+    at = o.position or Camera(lines=lines).seen_at(o.bbox)
+    return Mark(at.y, at.x, marker, size, face, label)
 
 
 def _point_mark(p: ScenePoint) -> Mark:
@@ -232,7 +235,7 @@ def render_scene(scene: Scene, path: str | Path, title: str = "") -> Path:
     _draw_robot(ax, scene)
     _draw_human(ax, scene)
     on_line = {r.name: r.area for r in recognize(scene).straddling}
-    marks = [_object_mark(o, on_line.get(o.name)) for o in scene.objects]
+    marks = [_object_mark(o, on_line.get(o.name), scene.lines) for o in scene.objects]
     marks += [_point_mark(p) for p in scene.points]
     dots, labels = _draw_marks(ax, marks)
     xs = [t.x_min - 0.14, t.x_max + 0.05, scene.human.position.x + 0.12]

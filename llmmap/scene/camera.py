@@ -30,6 +30,16 @@ class Camera(Frozen):
         v = self.v_near - (position.x - self.x_near) * self.v_per_m
         return u, v
 
+    def unproject(self, u: float, v: float, z: float = 0.83) -> Position:
+        """Return the table point seen at pixel (u, v): the inverse of `project`."""
+        y = self.lines.left_y - (u - self.lines.left_u) / self.u_per_m
+        x = self.x_near + (self.v_near - v) / self.v_per_m
+        return Position(x=round(x, 3), y=round(y, 3), z=z)
+
+    def seen_at(self, box: BoundingBox) -> Position:
+        """Where a detector box's centre lies on the table, as far as this camera tells."""
+        return self.unproject(box.u_centre, box.v_centre)
+
 
 DEFAULT_CAMERA = Camera()
 
