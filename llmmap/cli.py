@@ -61,27 +61,37 @@ def cmd_generate(args: argparse.Namespace) -> int:
 def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.formats import write_json_model
     from llmmap.llm.arguments import model_options
-    from llmmap.pipeline import plan_task, plan_task_directly
+    from llmmap.pipeline import custom_task, plan_scene, plan_task, plan_task_directly
+    from llmmap.problem.goal import read_goal
     from llmmap.problem.llm_writer import WriterMode
 
-    task = _load_task(args)
+    scene = _load_scene(args)
+    task = None if scene is not None else _load_task(args)
     options = model_options(args, record=args.llm_record)
+    writing = {
+        "llm": args.llm,
+        "planner": args.planner,
+        "timeout": args.timeout,
+        "llm_options": options,
+        "llm_mode": WriterMode(args.llm_mode),
+        "max_repairs": args.max_repairs,
+    }
     if args.direct:
         if args.llm == "builtin":
             raise InputError(
                 "--direct needs a model: --llm openai:MODEL, local:PATH or replay:FILE"
             )
+        if scene is not None:
+            if args.goal is None:
+                raise InputError("--direct with --scene needs --goal: the goal to check it by")
+            task = custom_task(scene, _instruction(args), read_goal(scene, args.goal))
         run = plan_task_directly(task, args.llm, options)
+    elif scene is not None:
+        instruction = _instruction(args) if args.goal is None else _instruction(args, "")
+        run = plan_scene(scene, instruction, goal=args.goal, **writing)
+        task = custom_task(scene, instruction, _goal_atoms(run.goal_pddl))
     else:
-        run = plan_task(
-            task,
-            llm=args.llm,
-            planner=args.planner,
-            timeout=args.timeout,
-            llm_options=options,
-            llm_mode=WriterMode(args.llm_mode),
-            max_repairs=args.max_repairs,
-        )
+        run = plan_task(task, **writing)
     if args.json:
         write_json_model(args.json, run.plan)
     if args.pddl_dir:
@@ -93,10 +103,96 @@ def cmd_plan(args: argparse.Namespace) -> int:
         (out / "problem.pddl").write_text(run.problem_pddl)
     from llmmap.render.terminal import print_run
 
-    print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
+    title = f"scene {args.scene}" if scene is not None else None
+    print_run(
+        _console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir}, title=title
+    )
     if args.show:
         _print_pictures(_pictures(run.plan, task, args.show))
     return 0 if run.report.success else 1
+
+
+def _load_scene(args: argparse.Namespace):
+    """The scene file of `plan --scene`, or None when a task is planned instead."""
+    from llmmap.formats import read_scene
+
+    given = [f for f in ("task", "task_file") if getattr(args, f, None)]
+    if args.scene is None:
+        if args.instruction is not None or args.instruction_file is not None or args.goal:
+            raise InputError("--instruction, --instruction-file and --goal go with --scene FILE")
+        return None
+    if given:
+        raise InputError("give either --scene FILE or a task (--task, --task-file), not both")
+    return read_scene(args.scene)
+
+
+def _instruction(args: argparse.Namespace, default: str | None = None) -> str:
+    """The instruction from --instruction, or a file, or standard input for `-`."""
+    if args.instruction is not None and args.instruction_file is not None:
+        raise InputError("give the instruction once: --instruction TEXT or --instruction-file")
+    if args.instruction is not None:
+        return args.instruction
+    if args.instruction_file is None:
+        if default is not None:
+            return default
+        raise InputError(
+            'say what to do: --instruction "...", --instruction-file FILE (- for stdin) '
+            'or --goal "(and ...)"'
+        )
+    if args.instruction_file == "-":
+        return sys.stdin.read()
+    try:
+        return Path(args.instruction_file).read_text()
+    except FileNotFoundError:
+        raise InputError(f"instruction file not found: {args.instruction_file}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"cannot read instruction file {args.instruction_file}: {e}") from None
+
+
+def _goal_atoms(goal_pddl: str):
+    from llmmap.pddl.parser import parse_goal
+
+    return parse_goal(goal_pddl)
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    """Write a scene file: from a detector's output, or a generated task's scene."""
+    from llmmap.formats import read_detections, write_json_model
+    from llmmap.scene.model import SceneFile
+
+    if bool(args.from_detections) == bool(args.task):
+        raise InputError("give one of --from-detections DETS.json or --task FAMILY --seed N")
+    if args.from_detections:
+        from llmmap.scene.detections import scene_from_detections
+
+        scene = scene_from_detections(read_detections(args.from_detections))
+        what = f"{len(scene.objects)} objects, {len(scene.points)} points"
+    else:
+        from llmmap.tasks.registry import generate
+
+        task = generate(args.task, args.seed)
+        scene = SceneFile.of(task.scene)
+        what = f"{task.family} seed {task.seed}, instruction: {task.instruction}"
+    if args.output:
+        write_json_model(args.output, scene)
+        print(f"wrote {args.output}: {what}")
+    else:
+        print(scene.model_dump_json(indent=2))
+    return 0
+
+
+SCHEMAS = ("scene", "task", "plan", "detections")
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    from llmmap.plan.model import ParallelPlan
+    from llmmap.scene.detections import Detections
+    from llmmap.scene.model import SceneFile
+    from llmmap.tasks.model import Task
+
+    model = {"scene": SceneFile, "task": Task, "plan": ParallelPlan, "detections": Detections}
+    print(json.dumps(model[args.what].model_json_schema(), indent=2))
+    return 0
 
 
 def _pictures(plan, task, out_dir: str) -> dict[str, Path]:
@@ -172,10 +268,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE", help="task file to write (default: stdout)")
     p.set_defaults(run=cmd_generate)
 
+    p = sub.add_parser("scene", help="write a scene file: from detections or a generated task")
+    p.add_argument("--from-detections", metavar="DETS.json", help="an llmmap.detections/1 file")
+    p.add_argument("--task", metavar="FAMILY", help="the scene of a generated task, no answer")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-o", "--output", metavar="FILE", help="scene file to write (default: stdout)")
+    p.set_defaults(run=cmd_scene)
+
+    p = sub.add_parser("schema", help="print the JSON Schema of a file format")
+    p.add_argument("what", choices=SCHEMAS)
+    p.set_defaults(run=cmd_schema)
+
     p = sub.add_parser("plan", help="write the problem, plan it and check the plan")
     p.add_argument("--task", metavar="FAMILY", help="generate a task of this family")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--task-file", metavar="FILE", help="plan a task file instead")
+    p.add_argument("--scene", metavar="FILE", help="plan in a scene file (llmmap.scene/1)")
+    p.add_argument("--instruction", metavar="TEXT", help="what to do, with --scene")
+    p.add_argument(
+        "--instruction-file", metavar="FILE", help="the instruction from a file, - for stdin"
+    )
+    p.add_argument(
+        "--goal", metavar="PDDL", help='the goal as PDDL, "(and ...)", instead of an instruction'
+    )
     p.add_argument("--planner", default="optimal", choices=planner_names())
     p.add_argument(
         "--timeout",

@@ -12,6 +12,8 @@ from pydantic import BaseModel, ValidationError
 
 from llmmap.errors import InputError
 from llmmap.plan.model import ParallelPlan
+from llmmap.scene.detections import Detections
+from llmmap.scene.model import SceneFile
 from llmmap.tasks.model import Task
 
 Model = TypeVar("Model", bound=BaseModel)
@@ -43,9 +45,9 @@ def read_json_model(path: str | Path, model: type[Model], what: str) -> Model:
         ) from None
     expected = model.model_fields.get("format")
     if isinstance(data, dict) and expected is not None and data.get("format") != expected.default:
+        found = repr(data["format"]) if "format" in data else "no format field"
         raise InputError(
-            f"{path}: expected a {what} file with format {expected.default!r}, "
-            f"found {data.get('format')!r}"
+            f"{path}: expected a {what} file with format {expected.default!r}, found {found}"
         )
     try:
         return model.model_validate(data)
@@ -73,3 +75,11 @@ def read_task(path: str | Path) -> Task:
 
 def read_plan(path: str | Path) -> ParallelPlan:
     return read_json_model(path, ParallelPlan, "plan")
+
+
+def read_scene(path: str | Path) -> SceneFile:
+    return read_json_model(path, SceneFile, "scene")
+
+
+def read_detections(path: str | Path) -> Detections:
+    return read_json_model(path, Detections, "detections")

@@ -3,23 +3,28 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 from llmmap.domain import bimanual_domain
 from llmmap.execute.executor import ExecutionReport
 from llmmap.execute.ground_truth import validate
 from llmmap.llm.registry import LlmOptions, is_builtin, open_model
 from llmmap.pddl.check import check_problem
-from llmmap.pddl.writer import problem_to_pddl
+from llmmap.pddl.model import Atom, Problem
+from llmmap.pddl.writer import goal_to_pddl, problem_to_pddl
 from llmmap.plan.model import ParallelPlan
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S, get_planner
+from llmmap.problem.goal import check_instruction, read_goal
 from llmmap.problem.llm_writer import LlmProblemWriter, WriterMode
 from llmmap.problem.repair import DEFAULT_MAX_REPAIRS, Attempt, write_with_repairs
-from llmmap.problem.writer import get_writer
-from llmmap.scene.model import Frozen
-from llmmap.tasks.model import Task
+from llmmap.problem.writer import get_writer, scene_problem
+from llmmap.scene.model import Frozen, Scene, SceneFile
+from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
 DEFAULT_PLANNER = "optimal"
 BUILTIN = "builtin"
+GIVEN_GOAL = "goal"  # the writer's name when --goal gave the goal
+SCENE_PROBLEM = "scene"
 
 
 class PlanningRun(Frozen):
@@ -38,6 +43,7 @@ class PlanningRun(Frozen):
     planner_s: float
     total_s: float
     attempts: tuple[Attempt, ...] = ()
+    goal_pddl: str | None = None  # the goal the plan was executed against
 
 
 def problem_name(task: Task) -> str:
@@ -53,7 +59,82 @@ def _finish(task: Task, plan: ParallelPlan, start: float, **fields) -> PlanningR
         plan=plan,
         report=validate(task, plan),
         total_s=total,
+        goal_pddl=task.goal_pddl,
         **fields,
+    )
+
+
+@dataclass(frozen=True)
+class _Written:
+    """A problem written and solved, before the plan is executed against any truth."""
+
+    problem: Problem
+    plan: ParallelPlan
+    writer: str
+    writer_s: float
+    planner_s: float
+    attempts: tuple[Attempt, ...] = ()
+
+
+def _write_and_solve(
+    scene: Scene,
+    instruction: str,
+    name: str,
+    llm: str,
+    planner: str,
+    timeout: float,
+    llm_options: LlmOptions | None,
+    llm_mode: WriterMode,
+    max_repairs: int,
+    goal: tuple[Atom, ...] | None = None,
+) -> _Written:
+    start = time.perf_counter()
+    domain = bimanual_domain()
+    solver = get_planner(planner)
+    if goal is not None or is_builtin(llm):
+        if goal is not None:
+            problem, writer = scene_problem(scene, goal, name, GIVEN_GOAL), GIVEN_GOAL
+        else:
+            problem, writer = get_writer(BUILTIN).write(scene, instruction, name), BUILTIN
+        check_problem(domain, problem)
+        written = time.perf_counter()
+        plan = solver.solve(domain, problem, timeout)
+        return _Written(
+            problem=problem,
+            plan=plan,
+            writer=writer,
+            writer_s=written - start,
+            planner_s=plan.stats.planner_s,
+        )
+    with open_model(llm, llm_options) as model:
+        run = write_with_repairs(
+            LlmProblemWriter(model, llm_mode),
+            scene,
+            instruction,
+            name,
+            lambda problem: solver.solve(domain, problem, timeout),
+            max_repairs,
+        )
+    return _Written(
+        problem=run.problem,
+        plan=run.plan,
+        writer=llm,
+        writer_s=run.llm_s,
+        planner_s=run.planner_s,
+        attempts=run.attempts,
+    )
+
+
+def _finish_written(task: Task, written: _Written, start: float) -> PlanningRun:
+    return _finish(
+        task,
+        written.plan,
+        start,
+        writer=written.writer,
+        problem_pddl=problem_to_pddl(written.problem),
+        writer_s=written.writer_s,
+        planner_s=written.planner_s,
+        attempts=written.attempts,
     )
 
 
@@ -72,40 +153,58 @@ def plan_task(
     model does, and parse, check and planner errors go back to it at most `max_repairs`
     times."""
     start = time.perf_counter()
-    domain = bimanual_domain()
-    solver = get_planner(planner)
-    if is_builtin(llm):
-        problem = get_writer(BUILTIN).write(task.scene, task.instruction, problem_name(task))
-        check_problem(domain, problem)
-        written = time.perf_counter()
-        plan = solver.solve(domain, problem, timeout)
-        return _finish(
-            task,
-            plan,
-            start,
-            writer=BUILTIN,
-            problem_pddl=problem_to_pddl(problem),
-            writer_s=written - start,
-            planner_s=plan.stats.planner_s,
-        )
-    with open_model(llm, llm_options) as model:
-        run = write_with_repairs(
-            LlmProblemWriter(model, llm_mode),
-            task.scene,
-            task.instruction,
-            problem_name(task),
-            lambda problem: solver.solve(domain, problem, timeout),
-            max_repairs,
-        )
-    return _finish(
-        task,
-        run.plan,
-        start,
-        writer=llm,
-        problem_pddl=problem_to_pddl(run.problem),
-        writer_s=run.llm_s,
-        planner_s=run.planner_s,
-        attempts=run.attempts,
+    check_instruction(task.instruction)
+    written = _write_and_solve(
+        task.scene,
+        task.instruction,
+        problem_name(task),
+        llm,
+        planner,
+        timeout,
+        llm_options,
+        llm_mode,
+        max_repairs,
+    )
+    return _finish_written(task, written, start)
+
+
+def plan_scene(
+    scene: Scene,
+    instruction: str = "",
+    llm: str = BUILTIN,
+    planner: str = DEFAULT_PLANNER,
+    timeout: float = DEFAULT_TIMEOUT_S,
+    llm_options: LlmOptions | None = None,
+    llm_mode: WriterMode = WriterMode.PROBLEM,
+    max_repairs: int = DEFAULT_MAX_REPAIRS,
+    goal: str | None = None,
+    name: str = SCENE_PROBLEM,
+) -> PlanningRun:
+    """Plan what the instruction asks in a scene of one's own; no answer key needed.
+
+    The writer (built-in or `llm`) reads the goal from the instruction; `goal` (a PDDL
+    conjunction) skips the writer.  The plan is executed against the scene and the goal as
+    read (`run.goal_pddl`)."""
+    start = time.perf_counter()
+    given = read_goal(scene, goal) if goal is not None else None
+    if given is None or instruction.strip():
+        instruction = check_instruction(instruction)
+    written = _write_and_solve(
+        scene, instruction, name, llm, planner, timeout, llm_options, llm_mode, max_repairs, given
+    )
+    task = custom_task(scene, instruction, written.problem.goal)
+    return _finish_written(task, written, start)
+
+
+def custom_task(scene: Scene, instruction: str, goal: tuple[Atom, ...]) -> Task:
+    """A task whose answer key is the goal as read: what `validate` checks a plan against."""
+    if isinstance(scene, SceneFile):
+        scene = scene.scene()
+    return Task(
+        family=CUSTOM_FAMILY,
+        scene=scene,
+        instruction=instruction,
+        goal_pddl=goal_to_pddl(goal),
     )
 
 

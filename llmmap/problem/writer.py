@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from llmmap.errors import InputError
-from llmmap.pddl.model import Problem
+from llmmap.pddl.model import Atom, Problem
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.problem.translator import translate_goal
 from llmmap.scene.model import Scene
@@ -28,14 +28,19 @@ class BuiltinProblemWriter:
     name = "builtin"
 
     def write(self, scene: Scene, instruction: str, problem_name: str) -> Problem:
-        return Problem(
-            name=problem_name,
-            domain_name=DOMAIN_NAME,
-            objects=scene_objects(scene),
-            init=initial_atoms(scene, recognize(scene)),
-            goal=translate_goal(scene, instruction),
-            metadata={"writer": self.name},
-        )
+        return scene_problem(scene, translate_goal(scene, instruction), problem_name, self.name)
+
+
+def scene_problem(scene: Scene, goal: tuple[Atom, ...], problem_name: str, writer: str) -> Problem:
+    """The problem of a scene as perceived, with the goal given."""
+    return Problem(
+        name=problem_name,
+        domain_name=DOMAIN_NAME,
+        objects=scene_objects(scene),
+        init=initial_atoms(scene, recognize(scene)),
+        goal=goal,
+        metadata={"writer": writer},
+    )
 
 
 WRITERS: dict[str, ProblemWriter] = {"builtin": BuiltinProblemWriter()}

@@ -5,9 +5,13 @@ from __future__ import annotations
 from rich.console import Console
 from rich.table import Table
 
+from llmmap.pddl.parser import parse_problem
+from llmmap.pddl.writer import goal_to_pddl
 from llmmap.pipeline import PlanningRun
 from llmmap.plan.model import ParallelPlan, PlanAction
-from llmmap.tasks.model import Task
+from llmmap.problem.goal import goal_in_words
+from llmmap.scene.model import Scene
+from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
 
 def _label(action: PlanAction) -> str:
@@ -27,12 +31,28 @@ def steps_table(plan: ParallelPlan) -> Table:
     return table
 
 
+def print_goal(console: Console, scene: Scene, problem_pddl: str) -> None:
+    """The goal as the writer read it: in the scene's words, one line per condition, and PDDL."""
+    goal = parse_problem(problem_pddl).goal
+    console.print("goal as read:", highlight=False)
+    for line in goal_in_words(scene, goal):
+        console.print(f"  - {line}", highlight=False, markup=False)
+    console.print(f"  {goal_to_pddl(goal)}", highlight=False, markup=False)
+
+
 def print_run(
-    console: Console, task: Task, run: PlanningRun, written: dict[str, str | None]
+    console: Console,
+    task: Task,
+    run: PlanningRun,
+    written: dict[str, str | None],
+    title: str | None = None,
 ) -> None:
     stats = run.plan.stats
-    console.print(f"[bold]{task.family}[/bold] seed {task.seed} — {task.variant}")
-    console.print(f"instruction: {task.instruction}")
+    console.print(title or f"[bold]{task.family}[/bold] seed {task.seed} — {task.variant}")
+    if task.instruction:
+        console.print(f"instruction: {task.instruction}", highlight=False, markup=False)
+    if run.problem_pddl is not None:
+        print_goal(console, task.scene, run.problem_pddl)
     console.print(steps_table(run.plan))
     optimal = (
         "proven minimal" if stats.makespan_optimal else f"lower bound {stats.makespan_lower_bound}"
@@ -46,7 +66,9 @@ def print_run(
         f"time: problem writing {run.writer_s:.2f} s ({run.writer}), "
         f"planning {run.planner_s:.2f} s, total {run.total_s:.2f} s"
     )
-    if run.report.success:
+    if run.report.success and task.family == CUSTOM_FAMILY:
+        console.print("[green]executed against the scene: the goal as read holds[/green]")
+    elif run.report.success:
         console.print("[green]executed against the true scene: the true goal holds[/green]")
     else:
         console.print(f"[red]execution failed: {run.report.failure}[/red]")

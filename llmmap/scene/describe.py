@@ -32,8 +32,7 @@ def describe_scene(scene: Scene, layout: SceneLayout) -> str:
     if straddling:
         lines.append("Boxes on a line (area decided by the box centre):")
         lines += [
-            f"- {r.name}: crosses the {r.straddles}, counted in {r.area_name}"
-            for r in straddling
+            f"- {r.name}: crosses the {r.straddles}, counted in {r.area_name}" for r in straddling
         ]
     return "\n".join(lines)
 

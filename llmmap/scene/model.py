@@ -262,9 +262,7 @@ class Cell(Frozen):
         sign = -1.0 if falling else 1.0
         v, cuts = sign * value, [sign * c for c in cuts]  # now rising through the areas
         bounds = [-math.inf, *cuts, math.inf]
-        candidates = [
-            a.name for i, a in enumerate(self.areas) if bounds[i] <= v <= bounds[i + 1]
-        ]
+        candidates = [a.name for i, a in enumerate(self.areas) if bounds[i] <= v <= bounds[i + 1]]
         # On a line: the area more hands reach, where either side's hand can take it.
         return max(candidates, key=lambda name: len(self.hands_reaching(name)))
 

@@ -117,6 +117,4 @@ def recognize(scene: Scene, prefer: Evidence = Evidence.BBOX) -> SceneLayout:
             )
         )
     human = cell.area_at_y(scene.human.position.y)
-    return SceneLayout(
-        items=tuple(items), human_area=Area.from_pddl(human), human_area_name=human
-    )
+    return SceneLayout(items=tuple(items), human_area=Area.from_pddl(human), human_area_name=human)

@@ -8,16 +8,17 @@ from collections.abc import Sequence
 from typing import TypeVar
 
 from llmmap.scene.camera import bbox_for
+from llmmap.scene.fixed_points import HANDOVER_POSITIONS, hand_origins, handover_points
 from llmmap.scene.model import (
     Area,
     AreaLines,
     Human,
-    PointKind,
     Position,
     SceneObject,
-    ScenePoint,
     Table,
 )
+
+__all__ = ["HANDOVER_POSITIONS", "hand_origins", "handover_points"]  # and the rest below
 
 T = TypeVar("T")
 
@@ -82,36 +83,6 @@ def _gap(a: Position, b: Position) -> float:
 
 def make_object(name: str, kind: str, position: Position, size: float, **kw: object) -> SceneObject:
     return SceneObject(name=name, kind=kind, position=position, bbox=bbox_for(position, size), **kw)
-
-
-def hand_origins() -> tuple[ScenePoint, ...]:
-    return tuple(
-        ScenePoint(
-            name=f"{side}_origin",
-            kind=PointKind.HAND_ORIGIN,
-            label=f"the resting point of the {side} hand",
-            position=Position(x=0.3, y=y, z=1.05),
-            accessible=False,
-            releasable=False,
-        )
-        for side, y in (("left", 0.45), ("right", -0.45))
-    )
-
-
-HANDOVER_POSITIONS = (Position(x=0.56, y=0.07), Position(x=0.56, y=-0.07))
-
-
-def handover_points(releasable: bool) -> tuple[ScenePoint, ...]:
-    return tuple(
-        ScenePoint(
-            name=f"handover_{i}",
-            kind=PointKind.HANDOVER,
-            label=f"handover point {i} in the middle of the table",
-            position=pos,
-            releasable=releasable,
-        )
-        for i, pos in enumerate(HANDOVER_POSITIONS, start=1)
-    )
 
 
 def fixed_spots() -> list[tuple[Position, float]]:

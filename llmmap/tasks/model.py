@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from llmmap.scene.model import Frozen, Scene
 
 TASK_FORMAT = "llmmap.task/1"
+CUSTOM_FAMILY = "custom"  # a task a user wrote: its goal_pddl is the answer key, no target
 
 
 class ServeWaterTarget(Frozen):
@@ -32,6 +33,7 @@ class StackBlockTarget(Frozen):
     tray: str
 
 
+# Each family's answer key; a new family adds its class to this union.
 Target = Annotated[
     ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")
 ]
@@ -40,9 +42,21 @@ Target = Annotated[
 class Task(Frozen):
     format: Literal["llmmap.task/1"] = TASK_FORMAT
     family: str
-    seed: int
-    variant: str  # which of the family's layouts this is, e.g. "cups left/right, box left"
+    seed: int = 0
+    variant: str = ""  # which of the family's layouts this is, e.g. "cups left/right, box left"
     scene: Scene
     instruction: str
     goal_pddl: str
-    target: Target
+    target: Target | None = None  # None only for a custom task
+
+    @model_validator(mode="after")
+    def _answer_key(self) -> Task:
+        if self.family != CUSTOM_FAMILY:
+            missing = [f for f in ("seed", "variant", "target") if f not in self.model_fields_set]
+            if missing or self.target is None:
+                raise ValueError(
+                    f"a task of family {self.family!r} needs its seed, variant and target "
+                    f"(missing: {', '.join(missing) or 'target'}); a task of your own has "
+                    f"family {CUSTOM_FAMILY!r} and needs only scene, instruction and goal_pddl"
+                )
+        return self
