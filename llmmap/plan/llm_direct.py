@@ -97,7 +97,7 @@ class LlmDirectPlanner:
         ]
         task = prompts.fill(
             "direct_task.txt",
-            knowledge=prompts.text("knowledge.txt").strip(),
+            knowledge=prompts.knowledge(scene),
             domain=domain_text().strip(),
             examples="\n\n".join(shown),
             scene=self.describe(scene, recognize(scene)).strip(),

@@ -127,7 +127,7 @@ class LlmProblemWriter:
     def prompt(self, scene: Scene, instruction: str, problem_name: str) -> tuple[Message, ...]:
         layout = recognize(scene)
         values = {
-            "knowledge": prompts.text("knowledge.txt").strip(),
+            "knowledge": prompts.knowledge(scene),
             "examples": self._examples(),
             "scene": self.describe(scene, layout).strip(),
             "instruction": instruction.strip(),
