@@ -97,23 +97,17 @@ def scene_from_detections(dets: Detections) -> SceneFile:
     lines = dets.lines.area_lines()
     camera = Camera(lines=lines, **dets.camera.model_dump())
     kept = [d for d in dets.detections if d.score is None or d.score >= dets.min_score]
-    humans = [d for d in kept if _words(d.label)[-1] in HUMAN_WORDS]
+    humans = [d for d in kept if _kind_word(d.label) in HUMAN_WORDS]
     human = dets.human or _human(humans, camera)
     objects, points, names = [], [], {p.name for p in dets.points}
     for d in kept:
         if d in humans:
             continue
-        words = _words(d.label)
-        if words[-1] in POINT_WORDS:
-            points.append(_point(d, words, camera, names))
-        elif words[-1] in OBJECT_WORDS:
-            objects.append(_object(d, words, names))
+        word = _kind_word(d.label)
+        if word in POINT_WORDS:
+            points.append(_point(d, word, camera, names))
         else:
-            known = sorted({*OBJECT_WORDS, *POINT_WORDS, *HUMAN_WORDS})
-            raise SceneError(
-                f"detection label {d.label!r}: its last word names no kind llmmap knows; "
-                f"known: {', '.join(known)}"
-            )
+            objects.append(_object(d, word, names))
     fixed = [*hand_origins(), *handover_points(releasable=True), _serve_point(human, dets.table)]
     fixed = [p for p in fixed if p.name not in names]
     return SceneFile(
@@ -126,10 +120,18 @@ def scene_from_detections(dets: Detections) -> SceneFile:
 
 
 def _words(label: str) -> list[str]:
-    words = re.findall(r"[^\W\d_]+", label.lower())
-    if not words:
-        raise SceneError(f"detection label {label!r} has no words")
-    return words
+    return re.findall(r"[^\W\d_]+", label.lower())
+
+
+def _kind_word(label: str) -> str:
+    """The last word of the label that says what the thing is: 'cup' of 'blue cup of water'."""
+    for word in reversed(_words(label)):
+        if word in OBJECT_WORDS or word in POINT_WORDS or word in HUMAN_WORDS:
+            return word
+    known = sorted({*OBJECT_WORDS, *POINT_WORDS, *HUMAN_WORDS})
+    raise SceneError(
+        f"detection label {label!r} names no kind llmmap knows; known: {', '.join(known)}"
+    )
 
 
 def _human(humans: list[Detection], camera: Camera) -> Human:
@@ -157,14 +159,16 @@ def _unique(base: str, names: set[str]) -> str:
     return name
 
 
-def _colour(words: list[str]) -> str | None:
-    # The word before the kind, when there is one: "red cup"; "cup of water" has none.
-    return words[-2] if len(words) > 1 and words[-2] not in WATER_WORDS else None
+def _colour(words: list[str], kind_word: str) -> str | None:
+    # The word just before the kind, when there is one: "red cup"; "cup of water" has none.
+    at = words.index(kind_word)
+    return words[at - 1] if at > 0 and words[at - 1] not in WATER_WORDS else None
 
 
-def _object(d: Detection, words: list[str], names: set[str]) -> SceneObject:
-    kind, colour = OBJECT_WORDS[words[-1]], _colour(words)
-    base = words[-1] if kind == "fruit" else "_".join(filter(None, (colour, kind)))
+def _object(d: Detection, word: str, names: set[str]) -> SceneObject:
+    words = _words(d.label)
+    kind, colour = OBJECT_WORDS[word], _colour(words, word)
+    base = word if kind == "fruit" else "_".join(filter(None, (colour, kind)))
     name = d.name or _unique(_ascii_name(base, d.label), names)
     if d.name:
         names.add(d.name)
@@ -182,8 +186,8 @@ def _object(d: Detection, words: list[str], names: set[str]) -> SceneObject:
     )
 
 
-def _point(d: Detection, words: list[str], camera: Camera, names: set[str]) -> ScenePoint:
-    kind = POINT_WORDS[words[-1]]
+def _point(d: Detection, word: str, camera: Camera, names: set[str]) -> ScenePoint:
+    kind = POINT_WORDS[word]
     base = "tray" if kind == PointKind.TRAY else "store_point"
     label = f"the {d.label}" if kind == PointKind.TRAY else f"the store point on the {d.label}"
     return ScenePoint(

@@ -55,7 +55,8 @@ def cell_text(scene: Scene) -> str:
     text += f" {reach[0].upper()}{reach[1:]}."
     shared = [a for a in areas if len(cell.hands_reaching(a)) > 1]
     if shared:
-        return text + f" Hands meet only in {_and(shared, 'or')}, where one hands a thing to another."
+        meet = _and(shared, "or")
+        return text + f" Hands meet only in {meet}, where one hands a thing to another."
     return text + " No area is reached by two hands, so nothing can be handed over."
 
 
