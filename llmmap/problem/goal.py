@@ -124,7 +124,9 @@ class _Namer:
         cell = scene.robot_cell
         self.words = {o.name: object_words(o) for o in scene.objects}
         self.words |= {p.name: p.label for p in scene.points}
-        self.words |= {spot_name(o.name): f"where {object_words(o)} started" for o in scene.objects}
+        self.words |= {
+            spot_name(o.name): f"the start place of {object_words(o)}" for o in scene.objects
+        }
         self.words |= {a.name: a.label for a in cell.areas}
         self.words |= {h: f"the {h} hand" for h in cell.hand_names}
 
@@ -149,6 +151,8 @@ def _sentence(atom: Atom, words: _Namer, scene: Scene) -> str:
             return f"{a[0]} is free: nothing on it, no hand holding it"
         case "object_at_point", (_, point) if point in serve:
             return f"{a[0]} is held out at {a[1]}"
+        case "object_at_point", (thing, point) if point == spot_name(thing):
+            return f"{a[0]} is back where it started"
         case "object_at_point", _:
             return f"{a[0]} is at {a[1]}"
         case "object_at_area", _:
