@@ -46,15 +46,21 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from llmmap.formats import write_json_model
     from llmmap.tasks.registry import generate
 
     task = generate(args.task, args.seed)
-    if args.output:
-        write_json_model(args.output, task)
-        print(f"wrote {args.output}: {task.family} seed {task.seed} ({task.variant})")
+    return _write_or_print(args.output, task, f"{task.family} seed {task.seed} ({task.variant})")
+
+
+def _write_or_print(output: str | None, value, what: str) -> int:
+    """Write the file and say what it holds, or print the JSON when no file is named."""
+    from llmmap.formats import write_json_model
+
+    if output:
+        write_json_model(output, value)
+        print(f"wrote {output}: {what}")
     else:
-        print(task.model_dump_json(indent=2))
+        print(value.model_dump_json(indent=2))
     return 0
 
 
@@ -157,7 +163,7 @@ def _goal_atoms(goal_pddl: str):
 
 def cmd_scene(args: argparse.Namespace) -> int:
     """Write a scene file: from a detector's output, or a generated task's scene."""
-    from llmmap.formats import read_detections, write_json_model
+    from llmmap.formats import read_detections
     from llmmap.scene.model import SceneFile
 
     if bool(args.from_detections) == bool(args.task):
@@ -173,12 +179,7 @@ def cmd_scene(args: argparse.Namespace) -> int:
         task = generate(args.task, args.seed)
         scene = SceneFile.of(task.scene)
         what = f"{task.family} seed {task.seed}, instruction: {task.instruction}"
-    if args.output:
-        write_json_model(args.output, scene)
-        print(f"wrote {args.output}: {what}")
-    else:
-        print(scene.model_dump_json(indent=2))
-    return 0
+    return _write_or_print(args.output, scene, what)
 
 
 SCHEMAS = ("scene", "task", "plan", "detections")
