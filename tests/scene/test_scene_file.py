@@ -246,3 +246,10 @@ def test_scene_file_and_plain_scene_convert_both_ways():
     assert as_file.format == "llmmap.scene/1" and as_file.scene() == scene
     with pytest.raises(ValidationError):
         SceneFile.model_validate({**scene.model_dump(), "format": "llmmap.scene/9"})
+
+
+def test_the_readme_shows_the_example_scene_file_as_shipped():
+    readme = (EXAMPLE.parents[1] / "README.md").read_text()
+    start = readme.index('```json\n{\n  "format": "llmmap.scene/1"') + len("```json\n")
+    shown = readme[start : readme.index("```", start)]
+    assert json.loads(shown) == example_data()
