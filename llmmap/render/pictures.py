@@ -8,7 +8,7 @@ from llmmap.plan.model import ParallelPlan
 from llmmap.render.gantt import render_gantt
 from llmmap.render.graph import plan_dot, render_dot_with_graphviz, render_graph_svg
 from llmmap.render.scene_view import render_scene
-from llmmap.tasks.model import Task
+from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
 __all__ = ["render_plan_pictures", "render_scene"]
 
@@ -21,6 +21,8 @@ def render_plan_pictures(plan: ParallelPlan, task: Task, out_dir: str | Path) ->
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     title = f"{task.family} seed {task.seed}"
+    if task.family == CUSTOM_FAMILY:  # a user's scene: their words say what it is
+        title = task.instruction[:80] or "your scene"
     png, svg = render_gantt(plan, [out / "gantt.png", out / "gantt.svg"], title)
     written = {"gantt.png": png, "gantt.svg": svg}
     dot = out / "plan.dot"
