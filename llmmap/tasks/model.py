@@ -33,7 +33,6 @@ class StackBlockTarget(Frozen):
     tray: str
 
 
-# Each family's answer key; a new family adds its class to this union.
 Target = Annotated[
     ServeWaterTarget | ServeFruitTarget | StackBlockTarget, Field(discriminator="kind")
 ]
