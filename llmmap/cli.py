@@ -247,7 +247,9 @@ def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
+    """The whole command line; `evaluate=False` leaves out bench and report, whose imports
+    (the bench runner, metrics, process pools) cost every other command a tenth of a second."""
     from llmmap import __version__
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
 
@@ -330,14 +332,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
     p.set_defaults(run=cmd_validate)
 
-    from llmmap.evaluate.cli import add_commands
+    if evaluate:
+        from llmmap.evaluate.cli import add_commands
 
-    add_commands(sub)
+        add_commands(sub)
     return parser
 
 
+PLAIN_COMMANDS = frozenset({"tasks", "generate", "scene", "schema", "plan", "show", "validate"})
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(evaluate=not argv or argv[0] not in PLAIN_COMMANDS)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

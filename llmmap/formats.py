@@ -12,7 +12,6 @@ from pydantic import BaseModel, ValidationError
 
 from llmmap.errors import InputError
 from llmmap.plan.model import ParallelPlan
-from llmmap.scene.detections import Detections
 from llmmap.scene.model import SceneFile
 from llmmap.tasks.model import Task
 
@@ -81,5 +80,7 @@ def read_scene(path: str | Path) -> SceneFile:
     return read_json_model(path, SceneFile, "scene")
 
 
-def read_detections(path: str | Path) -> Detections:
+def read_detections(path: str | Path):
+    from llmmap.scene.detections import Detections  # only `llmmap scene` needs it
+
     return read_json_model(path, Detections, "detections")
