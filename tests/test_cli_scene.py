@@ -149,3 +149,25 @@ def test_scene_needs_one_source_and_reports_bad_detections(tmp_path):
     result = run_cli("scene", "--from-detections", str(tmp_path / "d.json"), "-o", str(out))
     assert result.returncode == 2 and "'teapot' names no kind" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_plan_scene_with_an_llm_writer_shows_the_goal_it_wrote(monkeypatch, capsys):
+    pytest.importorskip("openai")
+    from .llm.fake_server import chat, fake_server
+
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-test")
+    with fake_server(chat("(and (has_water green_cup))")) as server:
+        code = main(
+            ["plan", "--scene", str(SCENE), "--instruction", "fill the green mug"]
+            + ["--llm", "openai:fake-model", "--base-url", server.url, "--llm-mode", "goal"]
+        )
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "  - the green mug holds water" in out and "(openai:fake-model)" in out
+
+
+def test_direct_planning_of_a_scene_needs_a_goal_to_check_against():
+    result = run_cli(
+        "plan", "--scene", str(SCENE), "--instruction", "fill it", "--llm", "replay:x", "--direct"
+    )
+    assert result.returncode == 2 and "--direct with --scene needs --goal" in result.stderr
