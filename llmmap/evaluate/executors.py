@@ -8,13 +8,19 @@ still in flight, which a later `--resume` runs again."""
 from __future__ import annotations
 
 import ctypes
+import logging
 import multiprocessing
+import os
 import signal
+import socket
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
 from typing import Protocol, TypeVar
+from urllib.parse import urlsplit
 
 from llmmap.errors import InputError, LlmmapError
 
@@ -23,6 +29,9 @@ R = TypeVar("R")
 
 EXECUTORS = ("local", "ray")
 RAY_INSTALL = "pip install 'llmmap[ray]'"
+RAY_CONNECT_TIMEOUT_S = 5.0  # a TCP connect to the cluster address
+RAY_INIT_TIMEOUT_S = 60.0  # ray.init against an address that accepts connections
+RAY_TOKEN_FILE = "~/.ray/auth_token"  # where `ray get-auth-token --generate` writes it
 _STOP_GRACE_S = 5.0
 PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
 
@@ -103,9 +112,17 @@ class RayExecutor:
     """At most `workers` instances in flight on a Ray cluster (or a local Ray instance).
 
     `address` is passed to `ray.init`: None means $RAY_ADDRESS, else a cluster started on
-    this machine, else a new local one.  llmmap must be importable on every node."""
+    this machine, else a new local one.  It connects at once, so a cluster that is down or
+    refuses this machine fails before the store is touched.  The driver's llmmap is shipped
+    to the workers (a `py_modules` runtime env), so every record comes from the code that
+    writes the store; its dependencies must be installed on every node."""
 
-    def __init__(self, workers: int, address: str | None = None) -> None:
+    def __init__(
+        self,
+        workers: int,
+        address: str | None = None,
+        connect_timeout_s: float = RAY_INIT_TIMEOUT_S,
+    ) -> None:
         try:
             import ray
         except ImportError:
@@ -113,10 +130,10 @@ class RayExecutor:
         self.ray = ray
         self.workers = workers
         self.address = address
+        _connect(ray, address, connect_timeout_s)
 
     def map(self, fn: Callable[[J], R], jobs: Sequence[J]) -> Iterator[R]:
         ray = self.ray
-        ray.init(address=self.address, ignore_reinit_error=True)
         remote = ray.remote(fn)
         queue = iter(jobs)
         pending = []
@@ -135,6 +152,98 @@ class RayExecutor:
         finally:
             for ref in pending:
                 ray.cancel(ref, force=True)
+
+
+def _connect(ray, address: str | None, timeout_s: float) -> None:
+    import llmmap
+
+    target = address or os.environ.get("RAY_ADDRESS") or None
+    _check_listening(target)
+    where = f"Ray cluster {target}" if target else "the Ray cluster"
+    failed: list[BaseException] = []
+    done = threading.Event()
+
+    def init() -> None:
+        try:
+            ray.init(
+                address=address,
+                ignore_reinit_error=True,
+                # Ray's notes on connecting, and its warning that it ran off the main thread,
+                # would bury the bench's own output: a progress bar, or one line on failure.
+                logging_level=logging.ERROR,
+                runtime_env={"py_modules": [llmmap], "excludes": ["__pycache__"]},
+            )
+        except BaseException as e:
+            failed.append(e)
+        done.set()
+
+    # Something that accepts connections but is not a Ray head (the dashboard's port, the
+    # client port without ray://) keeps ray.init retrying for minutes: give up on it here.
+    # Starting a new local instance has no such failure, and may be slow on a busy machine.
+    threading.Thread(target=init, name="ray.init", daemon=True).start()
+    if not done.wait(timeout_s if target not in (None, "local") else None):
+        raise InputError(
+            f"{where} accepted a connection but did not answer as a Ray cluster within "
+            f"{timeout_s:g} s: give the head's GCS address (HOST:6379 by default, as `ray "
+            "start --head` prints) or ray://HOST:10001"
+        )
+    if not failed:
+        return
+    error = failed[0]
+    if type(error).__name__ == "AuthenticationError":
+        raise InputError(_token_advice(where)) from None
+    if isinstance(error, Exception):  # a version mismatch, no cluster found for "auto", ...
+        raise InputError(f"cannot use {where}: {_first_line(error)}") from None
+    raise error
+
+
+def _check_listening(address: str | None) -> None:
+    """Ray retries an address nobody listens on for minutes: try a TCP connect first."""
+    if address in (None, "auto", "local"):
+        return  # Ray looks for a cluster on this machine, or starts one
+    where = urlsplit(address if "://" in address else f"//{address}")
+    try:
+        port = where.port
+    except ValueError:
+        raise InputError(f"Ray address {address!r} is not HOST:PORT or ray://HOST:PORT") from None
+    if not where.hostname or port is None:
+        raise InputError(f"Ray address {address!r} is not HOST:PORT or ray://HOST:PORT")
+    try:
+        socket.create_connection((where.hostname, port), timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except OSError as e:
+        raise InputError(
+            f"no Ray cluster at {address} ({e.strerror or e}): start one with `ray start "
+            "--head`, or give its address with --ray-address or $RAY_ADDRESS"
+        ) from None
+
+
+def _token_advice(where: str) -> str:
+    """What to do about a token Ray refused; Ray's own text is a paragraph."""
+    source = _token_source()
+    if source is None:
+        problem = f"{where} needs an authentication token and this machine has none"
+        # Ray's message for a missing token also covers this case, which looks the same.
+        unless = " (if it runs with RAY_AUTH_MODE=disabled, set RAY_AUTH_MODE=disabled here)"
+    else:
+        problem, unless = f"{where} refused the authentication token in {source}", ""
+    return (
+        f"{problem}: run `ray get-auth-token` on its head node and put the token in "
+        f"{RAY_TOKEN_FILE} here (or in $RAY_AUTH_TOKEN); for a cluster of your own, run "
+        f"`ray get-auth-token --generate` before `ray start`{unless}"
+    )
+
+
+def _token_source() -> str | None:
+    """Where Ray takes this machine's token from, in Ray's order of precedence."""
+    if os.environ.get("RAY_AUTH_TOKEN"):
+        return "$RAY_AUTH_TOKEN"
+    if os.environ.get("RAY_AUTH_TOKEN_PATH"):
+        return os.environ["RAY_AUTH_TOKEN_PATH"]
+    return RAY_TOKEN_FILE if Path(RAY_TOKEN_FILE).expanduser().exists() else None
+
+
+def _first_line(error: Exception) -> str:
+    return (str(error).strip().splitlines() or [type(error).__name__])[0]
 
 
 def make_executor(kind: str, workers: int, address: str | None = None) -> Executor:

@@ -167,7 +167,7 @@ class FakeRay:
         self.cancelled: list[tuple] = []
         self.address = "unset"
 
-    def init(self, address=None, ignore_reinit_error=False) -> None:
+    def init(self, address=None, **options) -> None:
         self.address = address
 
     def remote(self, fn):
@@ -197,9 +197,9 @@ class FakeRay:
 def test_the_ray_executor_keeps_at_most_j_in_flight_and_cancels_on_close(monkeypatch):
     fake = FakeRay()
     monkeypatch.setitem(sys.modules, "ray", fake)
-    executor = RayExecutor(3, address="ray://head:10001")
+    executor = RayExecutor(3, address="local")  # "local": no cluster to check for first
     assert sorted(executor.map(square, range(7))) == [0, 1, 4, 9, 16, 25, 36]
-    assert fake.most_in_flight == 3 and fake.address == "ray://head:10001"
+    assert fake.most_in_flight == 3 and fake.address == "local"
     with closing(executor.map(square, range(7))) as results:
         next(results)
     assert len(fake.cancelled) == 2  # the two still in flight when the caller stopped
