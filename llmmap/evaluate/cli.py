@@ -148,7 +148,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--executor", choices=EXECUTORS, default="local", help="default local")
     p.add_argument(
-        "--ray-address", metavar="ADDR", help="Ray cluster (default: $RAY_ADDRESS, else local)"
+        "--ray-address",
+        metavar="ADDR",
+        help="Ray cluster: HEAD:6379, ray://HEAD:10001 or auto (default: $RAY_ADDRESS, else "
+        "a new local Ray)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="the result store")
     p.add_argument("--resume", action="store_true", help="skip the instances DIR already holds")

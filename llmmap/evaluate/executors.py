@@ -157,6 +157,7 @@ class RayExecutor:
 def _connect(ray, address: str | None, timeout_s: float) -> None:
     import llmmap
 
+    package = str(Path(llmmap.__file__).parent)
     target = address or os.environ.get("RAY_ADDRESS") or None
     _check_listening(target)
     where = f"Ray cluster {target}" if target else "the Ray cluster"
@@ -171,7 +172,8 @@ def _connect(ray, address: str | None, timeout_s: float) -> None:
                 # Ray's notes on connecting, and its warning that it ran off the main thread,
                 # would bury the bench's own output: a progress bar, or one line on failure.
                 logging_level=logging.ERROR,
-                runtime_env={"py_modules": [llmmap], "excludes": ["__pycache__"]},
+                # A path, not the module: Ray Client (ray://) pickles the runtime env.
+                runtime_env={"py_modules": [package], "excludes": ["__pycache__"]},
             )
         except BaseException as e:
             failed.append(e)

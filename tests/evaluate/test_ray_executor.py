@@ -42,6 +42,8 @@ class Cluster:
         self.temp_dir = root / "ray"
         self.port = free_port()
         self.address = f"127.0.0.1:{self.port}"
+        self.client_port = free_port()
+        self.client_address = f"ray://127.0.0.1:{self.client_port}"  # Ray Client
 
     def env(self, home: Path | None = None, **extra: str) -> dict[str, str]:
         """What a process on this machine sees: no token unless its home holds one; the
@@ -79,7 +81,7 @@ def cluster(tmp_path_factory) -> Iterator[Cluster]:
             ray_cli, "start", "--head", "--block",
             "--node-ip-address", "127.0.0.1",
             "--port", str(cluster.port),
-            "--ray-client-server-port", str(free_port()),
+            "--ray-client-server-port", str(cluster.client_port),
             "--dashboard-port", str(free_port()),
             "--dashboard-agent-listen-port", str(free_port()),
             "--include-dashboard", "false",
@@ -160,7 +162,7 @@ def test_a_bench_on_the_cluster_records_what_a_local_run_records(cluster, tmp_pa
 
 
 @pytest.mark.slow
-def test_the_workers_import_the_drivers_llmmap(cluster, tmp_path):
+def test_the_workers_import_the_drivers_llmmap_also_through_ray_client(cluster, tmp_path):
     where = (
         "import importlib.resources as r; from llmmap.evaluate.executors import RayExecutor; "
         "print(*RayExecutor(1).map(r.files, ['llmmap']))"
@@ -168,7 +170,7 @@ def test_the_workers_import_the_drivers_llmmap(cluster, tmp_path):
     found = run(
         [sys.executable, "-c", where],
         tmp_path,
-        cluster.driver_env(RAY_ADDRESS=cluster.address),
+        cluster.driver_env(RAY_ADDRESS=cluster.client_address),
     )
     assert found.returncode == 0, found.stderr
     shipped = Path(found.stdout.strip().splitlines()[-1])
