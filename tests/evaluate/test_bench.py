@@ -7,9 +7,11 @@ import sys
 import time
 from collections import Counter
 from contextlib import closing
+from pathlib import Path
 
 import pytest
 
+import llmmap
 from llmmap.cli import main
 from llmmap.errors import InputError, Unsolvable
 from llmmap.evaluate import bench as bench_module
@@ -168,7 +170,7 @@ class FakeRay:
         self.address = "unset"
 
     def init(self, address=None, **options) -> None:
-        self.address = address
+        self.address, self.options = address, options
 
     def remote(self, fn):
         ray = self
@@ -200,6 +202,8 @@ def test_the_ray_executor_keeps_at_most_j_in_flight_and_cancels_on_close(monkeyp
     executor = RayExecutor(3, address="local")  # "local": no cluster to check for first
     assert sorted(executor.map(square, range(7))) == [0, 1, 4, 9, 16, 25, 36]
     assert fake.most_in_flight == 3 and fake.address == "local"
+    # The driver's llmmap goes to the workers (tests/evaluate/test_ray_executor.py runs it).
+    assert fake.options["runtime_env"]["py_modules"] == [str(Path(llmmap.__file__).parent)]
     with closing(executor.map(square, range(7))) as results:
         next(results)
     assert len(fake.cancelled) == 2  # the two still in flight when the caller stopped

@@ -215,6 +215,13 @@ def test_an_address_nobody_listens_on_is_one_line_at_once(tmp_path, capsys):
     assert not (tmp_path / RESULTS).exists()
 
 
+@pytest.mark.parametrize("address", ["head", "head:port", "ray://:10001"])
+def test_an_address_that_is_no_host_and_port_is_one_line(tmp_path, capsys, address):
+    command = [*BENCH, "--executor", "ray", "--ray-address", address, "--out", str(tmp_path)]
+    assert main(command) == 2
+    assert "is not HOST:PORT or ray://HOST:PORT" in error_line(capsys.readouterr().err)
+
+
 @pytest.mark.slow
 def test_an_address_that_answers_but_is_no_ray_head_times_out_in_one_line(tmp_path):
     with socket.socket() as listener:  # the kernel accepts; nothing ever answers
