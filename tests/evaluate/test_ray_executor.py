@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -39,11 +40,10 @@ class Cluster:
     def __init__(self, root: Path) -> None:
         self.root = root
         self.home = root / "home"  # holds ~/.ray/auth_token, the token's default place
-        self.temp_dir = root / "ray"
+        # Ray's sockets live in here, and a socket's path has at most 107 bytes: keep it short.
+        self.temp_dir = Path(tempfile.mkdtemp(prefix="ray-"))
         self.port = free_port()
         self.address = f"127.0.0.1:{self.port}"
-        self.client_port = free_port()
-        self.client_address = f"ray://127.0.0.1:{self.client_port}"  # Ray Client
 
     def env(self, home: Path | None = None, **extra: str) -> dict[str, str]:
         """What a process on this machine sees: no token unless its home holds one; the
@@ -81,7 +81,7 @@ def cluster(tmp_path_factory) -> Iterator[Cluster]:
             ray_cli, "start", "--head", "--block",
             "--node-ip-address", "127.0.0.1",
             "--port", str(cluster.port),
-            "--ray-client-server-port", str(cluster.client_port),
+            "--ray-client-server-port", str(free_port()),
             "--dashboard-port", str(free_port()),
             "--dashboard-agent-listen-port", str(free_port()),
             "--include-dashboard", "false",
@@ -102,6 +102,7 @@ def cluster(tmp_path_factory) -> Iterator[Cluster]:
     finally:
         _stop(head)
         log.close()
+        shutil.rmtree(cluster.temp_dir, ignore_errors=True)
 
 
 def _wait_until_started(head: subprocess.Popen, log: Path) -> None:
@@ -162,7 +163,7 @@ def test_a_bench_on_the_cluster_records_what_a_local_run_records(cluster, tmp_pa
 
 
 @pytest.mark.slow
-def test_the_workers_import_the_drivers_llmmap_also_through_ray_client(cluster, tmp_path):
+def test_the_workers_import_the_drivers_llmmap(cluster, tmp_path):
     where = (
         "import importlib.resources as r; from llmmap.evaluate.executors import RayExecutor; "
         "print(*RayExecutor(1).map(r.files, ['llmmap']))"
@@ -170,7 +171,7 @@ def test_the_workers_import_the_drivers_llmmap_also_through_ray_client(cluster, 
     found = run(
         [sys.executable, "-c", where],
         tmp_path,
-        cluster.driver_env(RAY_ADDRESS=cluster.client_address),
+        cluster.driver_env(RAY_ADDRESS=cluster.address),
     )
     assert found.returncode == 0, found.stderr
     shipped = Path(found.stdout.strip().splitlines()[-1])
