@@ -155,12 +155,35 @@ class RayExecutor:
 
 
 def _connect(ray, address: str | None, timeout_s: float) -> None:
-    import llmmap
-
-    package = str(Path(llmmap.__file__).parent)
     target = address or os.environ.get("RAY_ADDRESS") or None
     _check_listening(target)
     where = f"Ray cluster {target}" if target else "the Ray cluster"
+    # Something that accepts connections but is not a Ray head (the dashboard's port, the
+    # client port without ray://) keeps ray.init retrying for minutes: give up on it here.
+    # Starting a new local instance has no such failure, and may be slow on a busy machine.
+    try:
+        _init_within(ray, address, None if target in (None, "local") else timeout_s)
+    except _NoAnswer:
+        raise InputError(
+            f"{where} accepted a connection but did not answer as a Ray cluster within "
+            f"{timeout_s:g} s: give the head's GCS address (HOST:6379 by default, as `ray "
+            "start --head` prints) or ray://HOST:10001"
+        ) from None
+    except Exception as e:  # a token, a version mismatch, no cluster found for "auto", ...
+        if type(e).__name__ == "AuthenticationError":
+            raise InputError(_token_advice(where)) from None
+        raise InputError(f"cannot use {where}: {_first_line(e)}") from None
+
+
+class _NoAnswer(Exception):
+    pass
+
+
+def _init_within(ray, address: str | None, timeout_s: float | None) -> None:
+    """ray.init in a thread, so that waiting for it can end; what it raised is raised here."""
+    import llmmap
+
+    package = str(Path(llmmap.__file__).parent)
     failed: list[BaseException] = []
     done = threading.Event()
 
@@ -179,24 +202,11 @@ def _connect(ray, address: str | None, timeout_s: float) -> None:
             failed.append(e)
         done.set()
 
-    # Something that accepts connections but is not a Ray head (the dashboard's port, the
-    # client port without ray://) keeps ray.init retrying for minutes: give up on it here.
-    # Starting a new local instance has no such failure, and may be slow on a busy machine.
     threading.Thread(target=init, name="ray.init", daemon=True).start()
-    if not done.wait(timeout_s if target not in (None, "local") else None):
-        raise InputError(
-            f"{where} accepted a connection but did not answer as a Ray cluster within "
-            f"{timeout_s:g} s: give the head's GCS address (HOST:6379 by default, as `ray "
-            "start --head` prints) or ray://HOST:10001"
-        )
-    if not failed:
-        return
-    error = failed[0]
-    if type(error).__name__ == "AuthenticationError":
-        raise InputError(_token_advice(where)) from None
-    if isinstance(error, Exception):  # a version mismatch, no cluster found for "auto", ...
-        raise InputError(f"cannot use {where}: {_first_line(error)}") from None
-    raise error
+    if not done.wait(timeout_s):
+        raise _NoAnswer
+    if failed:
+        raise failed[0]
 
 
 def _check_listening(address: str | None) -> None:
