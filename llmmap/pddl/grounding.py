@@ -12,9 +12,9 @@ from itertools import product
 from operator import itemgetter
 
 from llmmap.errors import PddlError
-from llmmap.pddl.model import ActionSchema, Atom, Domain, Problem
+from llmmap.pddl.model import AGENT_TYPE, ActionSchema, Atom, Domain, Problem
 
-AGENT_TYPE = "hand"
+__all__ = ["AGENT_TYPE", "GroundAction", "GroundTask", "apply_step", "ground", "instantiate"]
 
 
 @dataclass(frozen=True)
@@ -96,12 +96,15 @@ class _HandSlots:
     def of(cls, domain: Domain, objects: Mapping[str, str], schema: ActionSchema) -> _HandSlots:
         atoms = (*schema.precondition, *schema.add, *schema.delete)
         return cls(
-            params=tuple(p.name for p in schema.params if domain.is_subtype(p.type, AGENT_TYPE)),
+            params=tuple(
+                p.name for p in schema.params if domain.is_subtype(p.type, domain.agent_type)
+            ),
             constants=frozenset(
                 arg
                 for atom in atoms
                 for arg in atom.args
-                if not arg.startswith("?") and domain.is_subtype(objects.get(arg, ""), AGENT_TYPE)
+                if not arg.startswith("?")
+                and domain.is_subtype(objects.get(arg, ""), domain.agent_type)
             ),
         )
 
@@ -161,7 +164,7 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
                     schema.join(trigger.plan, 0, row, fire)
     # An action that changes nothing (a move from a point to itself) is never needed.
     kept = (a for a in actions.values() if a.delete or not a.add <= a.pre)
-    hands = tuple(sorted(o for o, t in objects.items() if domain.is_subtype(t, AGENT_TYPE)))
+    hands = tuple(sorted(o for o, t in objects.items() if domain.is_subtype(t, domain.agent_type)))
     ordered = tuple(sorted(kept, key=lambda a: (a.name, a.args)))
     return GroundTask(ordered, frozenset(problem.init), frozenset(problem.goal), hands)
 

@@ -1,12 +1,26 @@
-"""The typed PDDL model: STRIPS with typing and constants, the fragment the bimanual domain uses."""
+"""The typed PDDL model: STRIPS with typing, `either` types, constants and action costs."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 ROOT_TYPE = "object"
+# Objects of this type are agents by default: each does at most one action per step.
+AGENT_TYPE = "hand"
+COST_FUNCTION = "total-cost"
+_EITHER = "(either "
+
+
+def either_type(members: Iterable[str]) -> str:
+    """Name the union of types as PDDL writes it, `(either a b)`, which is no type name."""
+    return _EITHER + " ".join(members) + ")"
+
+
+def either_members(typ: str) -> tuple[str, ...]:
+    """Return the types a type name stands for: itself, or the members of `(either ...)`."""
+    return tuple(typ[len(_EITHER) : -1].split()) if typ.startswith(_EITHER) else (typ,)
 
 
 class Atom(NamedTuple):
@@ -46,13 +60,16 @@ class Predicate:
 
 @dataclass(frozen=True)
 class ActionSchema:
-    """A lifted action: parameters, positive preconditions, add and delete effects."""
+    """A lifted action: parameters, positive preconditions, add and delete effects, and the
+    terms its `(increase (total-cost) ...)` effects add: numbers, or function terms whose
+    values the problem's initial state gives."""
 
     name: str
     params: tuple[TypedName, ...]
     precondition: tuple[Atom, ...]
     add: tuple[Atom, ...]
     delete: tuple[Atom, ...]
+    cost: tuple[int | Atom, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -68,9 +85,21 @@ class Domain:
     # as in the paper's (:types hand area point object), it names the things on the table
     # beside hands, areas and points, not everything: a hand is then no `object`.
     top_level: frozenset[str] = frozenset()
+    functions: Mapping[str, Predicate] = field(default_factory=dict)  # numeric, of :functions
+    # Not part of PDDL: which type's objects act as agents, one action each per step.
+    agent_type: str = AGENT_TYPE
+
+    @property
+    def has_costs(self) -> bool:
+        return any(a.cost for a in self.actions.values())
 
     def is_subtype(self, sub: str, sup: str) -> bool:
-        """Return whether type `sub` is `sup` or one of its descendants."""
+        """Return whether type `sub` is `sup` (one of `sup`'s members, for an `either` type)
+        or one of its descendants."""
+        if sub.startswith(_EITHER):
+            return all(self.is_subtype(member, sup) for member in either_members(sub))
+        if sup.startswith(_EITHER):
+            return any(self.is_subtype(sub, member) for member in either_members(sup))
         if sup == ROOT_TYPE and ROOT_TYPE in self.top_level:
             return self._under_object(sub)
         seen = set()
@@ -95,7 +124,8 @@ class Domain:
 
 @dataclass(frozen=True)
 class Problem:
-    """A planning problem: objects, initial atoms and a conjunctive positive goal."""
+    """A planning problem: objects, initial atoms and a conjunctive positive goal; the values
+    of numeric functions (action costs) and whether total cost is to be minimised."""
 
     name: str
     domain_name: str
@@ -103,6 +133,8 @@ class Problem:
     init: frozenset[Atom]
     goal: tuple[Atom, ...]
     metadata: Mapping[str, str] = field(default_factory=dict)
+    values: Mapping[Atom, int] = field(default_factory=dict)  # (= (f a b) N) of :init
+    minimize_cost: bool = False  # (:metric minimize (total-cost))
 
     def all_objects(self, domain: Domain) -> dict[str, str]:
         """Return the problem's objects together with the domain's constants."""

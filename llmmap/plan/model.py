@@ -30,6 +30,10 @@ class PlanStats(Frozen):
     # Whether no plan of this makespan has fewer actions (proven by the optimal planners only).
     actions_minimal: bool = False
     sequential_length: int | None = None  # the sequential plan's length, where one was deordered
+    # The plan's total cost, when the problem minimises it (:action-costs), and whether no
+    # plan of this makespan costs less (proven by the optimal planner only).
+    cost: int | None = None
+    cost_minimal: bool = False
 
 
 class ParallelPlan(Frozen):

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from llmmap.errors import PddlError, PlannerCrashed
-from llmmap.pddl.grounding import AGENT_TYPE, GroundAction, instantiate
+from llmmap.pddl.grounding import GroundAction, instantiate
 from llmmap.pddl.model import ROOT_TYPE, ActionSchema, Atom, Domain, Problem
 from llmmap.plan.unified import up_environment
 
@@ -67,10 +67,10 @@ class HandSplit:
 def hand_split(domain: Domain, problem: Problem) -> HandSplit:
     """Return the agents and how each predicate splits between agents and environment."""
     objects = problem.all_objects(domain)
-    hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, AGENT_TYPE))
+    hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, domain.agent_type))
     hand_arg: dict[str, int] = {}
     for pred in domain.predicates.values():
-        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, AGENT_TYPE)]
+        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, domain.agent_type)]
         if len(where) > 1:
             raise PddlError(f"multi-agent view: predicate {pred.name} names two hands")
         if where:
@@ -92,7 +92,7 @@ def hand_split(domain: Domain, problem: Problem) -> HandSplit:
 
 
 def _hand_param(domain: Domain, schema: ActionSchema) -> int | None:
-    where = [i for i, p in enumerate(schema.params) if domain.is_subtype(p.type, AGENT_TYPE)]
+    where = [i for i, p in enumerate(schema.params) if domain.is_subtype(p.type, domain.agent_type)]
     if len(where) > 1:
         raise PddlError(f"multi-agent view: skill {schema.name} takes two hand parameters")
     return where[0] if where else None
@@ -143,13 +143,13 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
     objects = {
         n: Object(n, user_type(t), env)
         for n, t in problem.all_objects(domain).items()
-        if not domain.is_subtype(t, AGENT_TYPE)
+        if not domain.is_subtype(t, domain.agent_type)
     }
     if split.shared:
         for hand in split.hands:
             if split.hand_object(hand) in objects:
                 raise PddlError(f"multi-agent view: object {split.hand_object(hand)!r} is taken")
-            objects[hand] = Object(split.hand_object(hand), user_type(AGENT_TYPE), env)
+            objects[hand] = Object(split.hand_object(hand), user_type(domain.agent_type), env)
     ma.add_objects(objects.values())
 
     def term(arg: str, binding: Mapping[str, Any]) -> Any:

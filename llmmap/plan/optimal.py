@@ -6,7 +6,8 @@ The grounded task is pruned with fact groups (llmmap.plan.invariants) and h^2 mu
 actions one hand must do: llmmap.plan.landmarks) and grows by one step at a time in one
 multi-shot clingo control, the goal switched on only at the horizon asked for, so the first
 satisfiable horizon is the minimal number of parallel steps.  At that horizon a second call
-minimises the number of actions.  With one action per step the same search gives the fewest
+minimises the number of actions, or the total cost first when the problem asks for least cost
+(`:action-costs`).  With one action per step the same search gives the fewest
 actions (the LLM+P ablation).
 """
 
@@ -23,6 +24,7 @@ from itertools import combinations
 import clingo
 
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
+from llmmap.pddl.costs import action_costs
 from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.deadline import run_with_deadline
@@ -68,6 +70,7 @@ class Prepared:
     cap: int
     cap_proven: bool  # whether no plan can be longer than the cap (a count of states)
     saturation: int  # the relaxed layer by which every fact is reached
+    costs: tuple[int, ...] | None = None  # per action of `task`, when cost is to be minimised
 
 
 def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) -> Prepared:
@@ -113,6 +116,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         max(actions, states - 1) if proven else cap,
         proven,
         max(layers.fact_layer.values(), default=0),
+        action_costs(domain, problem, task.actions),
     )
 
 
@@ -202,6 +206,8 @@ def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
         if len({g for g, _ in roles}) < len(roles):
             roles = (("alone", i),)  # two facts of one group: never merged
         key = (a.name, a.hands, (a.pre & fluents) - grouped[i], a.add, a.delete - grouped[i], roles)
+        if prepared.costs is not None:  # a class has one cost, its weight when minimising
+            key += (prepared.costs[i],)
         candidates[key].append(i)
     classes: list[ActionClass] = []
     for members in candidates.values():
@@ -281,6 +287,8 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
         out += [f"add({k},{num[f]})." for f in c.add]
         out += [f"del({k},{num[f]})." for f in c.delete]
         out += [f"clears({k},{g})." for g in c.clears]
+        if prepared.costs is not None:
+            out.append(f"cost({k},{prepared.costs[c.members[0]]}).")
         if len(c.members) > 1:
             options = frozenset(conjunctions.setdefault(v, len(conjunctions)) for v in c.varying)
             out.append(f"alt({k},{alternatives.setdefault(options, len(alternatives))}).")
@@ -375,8 +383,9 @@ class StepSolver:
         return Outcome.UNKNOWN, best
 
     def fewest_actions(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
-        """Return the plan of `horizon` steps with the fewest actions, SAT when that is proven,
-        or UNKNOWN and the best plan found before the deadline.
+        """Return the plan of `horizon` steps with the fewest actions (with costs: the least
+        total cost, then the fewest actions), SAT when that is proven, or UNKNOWN and the best
+        plan found before the deadline.
 
         Core-guided search (`usc`) proves it, often within a tenth of a second, but shows no
         plan until then; so it gets the first half of the time, and branch-and-bound, which
@@ -419,6 +428,15 @@ class StepSolver:
                 f"{len(applicable)} apply"
             )
         return applicable[0]
+
+
+def _weight(steps: Steps, prepared: Prepared) -> tuple[int, int]:
+    """What the minimisation compares: total cost (0 without costs), then actions."""
+    actions = [a for step in steps for a in step]
+    if prepared.costs is None:
+        return 0, len(actions)
+    cost_of = dict(zip(prepared.task.actions, prepared.costs, strict=True))
+    return sum(cost_of[a] for a in actions), len(actions)
 
 
 def _external(name: str, t: int) -> clingo.Symbol:
@@ -492,14 +510,17 @@ class StepPlanner:
             steps = search.best
             # One action per step at the fewest steps is already the fewest actions.
             fewest = self.sequential and search.optimal
+            cost_minimal = False
             if steps is not None and search.optimal and not self.sequential and self.fewest_share:
                 budget = max(FEWEST_MIN_S, self.fewest_share * (time.monotonic() - start))
                 outcome, fewer = solver.fewest_actions(
                     len(steps), min(deadline, time.monotonic() + budget)
                 )
-                if fewer is not None and sum(map(len, fewer)) <= sum(map(len, steps)):
+                if fewer is not None and _weight(fewer, prepared) <= _weight(steps, prepared):
                     steps = fewer
-                fewest = outcome is Outcome.SAT
+                # With costs, the fewest actions come second: proven only with the cost.
+                fewest = outcome is Outcome.SAT and prepared.costs is None
+                cost_minimal = outcome is Outcome.SAT and prepared.costs is not None
         except RuntimeError as e:  # clingo reports its own failures as RuntimeError
             raise PlannerCrashed(f"clingo failed: {e}") from e
         if steps is None:
@@ -510,6 +531,9 @@ class StepPlanner:
                 f"{search.lower_bound} steps"
             )
         stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)), fewest)
+        if prepared.costs is not None:
+            cost = _weight(steps, prepared)[0]
+            stats = stats.model_copy(update={"cost": cost, "cost_minimal": cost_minimal})
         return plan_from_steps(steps, stats)
 
     def _search(

@@ -9,6 +9,7 @@
 %                                      fact that another needs or adds (clash group C)
 %   in(G,F)   F is in group G: at most one fact of it holds;  eo(G)  exactly one
 %   mutex(F,G)    F and G never hold together (redundant)
+%   cost(K,W)     the class costs W (only when the problem minimises total cost)
 % Facts are fluents only: static preconditions hold throughout and are left out.
 
 #program base.
@@ -60,4 +61,6 @@ clash(C,t) :- sel(A,t), xusem(A,C).
 :- query(t), goal(F), not holds(F,t).
 
 #program fewest(h).
-#minimize { 1,K,T : occ(K,T), T <= h }.
+% Least total cost first (priority 1) when there are costs, then the fewest actions.
+#minimize { W@1,K,T : occ(K,T), cost(K,W), T <= h }.
+#minimize { 1@0,K,T : occ(K,T), T <= h }.
