@@ -1,3 +1,12 @@
 """llmmap: bimanual robot task planning with an LLM as PDDL writer and a multi-agent planner."""
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # `llmmap.solve` (in llmmap.solving) loads the planner only when first used, so `import llmmap` stays cheap.
+    if name in {"solve", "check"}:
+        from llmmap import solving as module
+
+        return getattr(module, name)
+    raise AttributeError(f"module 'llmmap' has no attribute {name!r}")

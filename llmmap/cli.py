@@ -215,8 +215,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_validate)
 
     from llmmap.evaluate.cli import add_commands
+    from llmmap.solve_cli import add_commands as add_solve_commands
 
     add_commands(sub)
+    add_solve_commands(sub)
     return parser
 
 

@@ -444,6 +444,11 @@ def parse_problem(text: str, domain: Domain | None = None) -> Problem:
     domain_syms = _symbols(sections[":domain"], what)
     if len(domain_syms) != 2:
         raise PddlError(f"{what} line {sections[':domain'].line}: expected (:domain NAME)")
+    if domain is not None and domain_syms[1].text != domain.name:
+        raise PddlError(
+            f"{_at(what, sections[':domain'])}: the problem is for domain "
+            f"{domain_syms[1].text!r}, not {domain.name!r}"
+        )
     objects: dict[str, str] = {}
     if ":objects" in sections:
         for t, sym in _typed_list(sections[":objects"].items[1:], what):

@@ -152,6 +152,8 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
             objects[hand] = Object(split.hand_object(hand), user_type(domain.agent_type), env)
     ma.add_objects(objects.values())
 
+    typed = problem.all_objects(domain)
+
     def term(arg: str, binding: Mapping[str, Any]) -> Any:
         return binding[arg] if arg.startswith("?") else objects[arg]
 
@@ -173,7 +175,10 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
 
     for schema in domain.actions.values():
         hand_at = _hand_param(domain, schema)
-        owners = split.hands if hand_at is not None else split.hands[:1]
+        owners = split.hands[:1]
+        if hand_at is not None:  # the agents whose type fits the parameter's
+            kind = schema.params[hand_at].type
+            owners = tuple(h for h in split.hands if domain.is_subtype(typed[h], kind))
         for owner in owners:
             params = OrderedDict(
                 (p.name.lstrip("?"), user_type(p.type))

@@ -1,0 +1,114 @@
+"""`llmmap solve` and `llmmap check`: `add_commands` registers them on the main parser."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def _agents_table(plan):
+    """One row per step; a column per agent that acts, and one for the actions of none."""
+    from rich.table import Table
+
+    acting = [h for h in plan.hands if any(h in a.hands for a in plan.actions)]
+    free = any(not a.hands for a in plan.actions)
+    columns = [*acting, *(["actions" if not acting else "other"] if free else [])]
+    table = Table("step", *columns, title=f"{plan.makespan} parallel steps")
+    for t, step in enumerate(plan.steps, start=1):
+        cells: dict[str, list[str]] = {c: [] for c in columns}
+        for action in step:
+            for hand in action.hands or (columns[-1],):
+                cells[hand].append(str(action))
+        table.add_row(str(t), *("\n".join(cells[c]) for c in columns))
+    return table
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from llmmap.formats import write_json_model
+    from llmmap.solving import read_text, solve, to_ipc
+
+    domain_text = read_text(args.domain, "domain")
+    problem_text = read_text(args.problem, "problem")
+    plan = solve(domain_text, problem_text, args.planner, args.timeout, args.agent_type)
+    stats = plan.stats
+    if args.json:
+        write_json_model(args.json, plan)
+    if args.ipc:
+        Path(args.ipc).write_text(to_ipc(plan, stats.cost))
+    console = Console()
+    console.print(_agents_table(plan))
+    proven = "proven minimal" if stats.makespan_optimal else "not proven minimal"
+    if not stats.makespan_optimal and stats.makespan_lower_bound:
+        proven += f", lower bound {stats.makespan_lower_bound}"
+    fewest = " (fewest at this makespan)" if stats.actions_minimal else ""
+    line = f"makespan {plan.makespan} ({proven}), {len(plan.actions)} actions{fewest}"
+    if stats.cost is not None:
+        least = ", least at this makespan" if stats.cost_minimal else ""
+        line += f", cost {stats.cost}{least}"
+    console.print(line)
+    console.print(
+        f"planner {stats.planner} {stats.planner_s:.2f} s, total {stats.total_s:.2f} s; "
+        "plan checked under the parallel rules"
+    )
+    for what, path in (("plan", args.json), ("IPC plan", args.ipc)):
+        if path:
+            console.print(f"wrote {what}: {path}")
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from llmmap.execute.executor import execute_problem
+    from llmmap.solving import load, read_plan_file, read_text
+
+    domain, problem = load(
+        read_text(args.domain, "domain"), read_text(args.problem, "problem"), args.agent_type
+    )
+    report = execute_problem(domain, problem, read_plan_file(args.plan, domain, problem))
+    if args.json:
+        print(report.model_dump_json(indent=2))
+    elif report.success:
+        print(
+            f"valid: {report.steps_executed} steps, {report.actions_executed} actions, "
+            "the goal holds"
+        )
+    else:
+        print(f"invalid: {report.failure} (rule {report.failure.rule})")
+    return 0 if report.success else 1
+
+
+def _agent_type(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--agent-type",
+        metavar="TYPE",
+        help="objects of this type are agents, one action each per step (default: hand)",
+    )
+
+
+def add_commands(sub) -> None:
+    from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
+
+    p = sub.add_parser("solve", help="plan any PDDL domain and problem into parallel steps")
+    p.add_argument("domain", metavar="DOMAIN.pddl")
+    p.add_argument("problem", metavar="PROBLEM.pddl")
+    p.add_argument("--planner", default="optimal", choices=planner_names())
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="SECONDS",
+        help="planner deadline (default %(default)s)",
+    )
+    p.add_argument("--json", metavar="PATH", help="write the plan as plan/1 JSON")
+    p.add_argument("--ipc", metavar="FILE", help="write the plan in the sequential IPC format")
+    _agent_type(p)
+    p.set_defaults(run=cmd_solve)
+
+    p = sub.add_parser("check", help="check a plan (plan/1 JSON or IPC) under the parallel rules")
+    p.add_argument("domain", metavar="DOMAIN.pddl")
+    p.add_argument("problem", metavar="PROBLEM.pddl")
+    p.add_argument("plan", metavar="PLAN")
+    p.add_argument("--json", action="store_true", help="print the execution report as JSON")
+    _agent_type(p)
+    p.set_defaults(run=cmd_check)
