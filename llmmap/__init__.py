@@ -4,7 +4,8 @@ __version__ = "0.1.0"
 
 
 def __getattr__(name: str):
-    # `llmmap.solve` (in llmmap.solving) loads the planner only when first used, so `import llmmap` stays cheap.
+    # llmmap.solve and llmmap.check (from llmmap.solving) load the planner when first used,
+    # so that `import llmmap` stays cheap.
     if name in {"solve", "check"}:
         from llmmap import solving as module
 

@@ -1,3 +1,4 @@
+import os
 from pathlib import Path
 
 import pytest
@@ -7,6 +8,11 @@ from llmmap.pddl.model import Domain, Problem
 from llmmap.pddl.parser import parse_problem
 
 FIXTURES = Path(__file__).parent / "fixtures"
+# The IPC benchmarks live beside the repository (../shared/benchmarks/ipc), not in it.
+IPC_DIR = Path(
+    os.environ.get("LLMMAP_IPC_DIR", Path(__file__).parents[2] / "shared" / "benchmarks" / "ipc")
+)
+needs_ipc = pytest.mark.skipif(not IPC_DIR.is_dir(), reason=f"no IPC benchmarks at {IPC_DIR}")
 
 
 def processes_with(*markers: str) -> list[str]:

@@ -70,7 +70,8 @@ def hand_split(domain: Domain, problem: Problem) -> HandSplit:
     hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, domain.agent_type))
     hand_arg: dict[str, int] = {}
     for pred in domain.predicates.values():
-        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, domain.agent_type)]
+        agent = domain.agent_type
+        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, agent)]
         if len(where) > 1:
             raise PddlError(f"multi-agent view: predicate {pred.name} names two hands")
         if where:

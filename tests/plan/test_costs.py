@@ -1,0 +1,31 @@
+"""Least total cost at the minimal makespan, when the problem asks for it."""
+
+import dataclasses
+from pathlib import Path
+
+from llmmap.pddl.parser import parse_domain, parse_problem
+from llmmap.plan.optimal import OptimalPlanner
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+def _costed():
+    domain = parse_domain((FIXTURES / "costed_domain.pddl").read_text())
+    return domain, parse_problem((FIXTURES / "costed_problem.pddl").read_text(), domain)
+
+
+def test_at_the_minimal_makespan_the_least_cost_wins_over_the_fewest_actions():
+    domain, problem = _costed()
+    plan = OptimalPlanner().solve(domain, problem, 30)
+    assert plan.makespan == 2 and plan.stats.makespan_optimal
+    assert sorted(a.action for a in plan.actions) == ["b1", "b2", "first", "second"]
+    assert plan.stats.cost == 4 and plan.stats.cost_minimal
+    assert not plan.stats.actions_minimal  # fewer actions exist, at a higher cost
+
+
+def test_without_the_metric_the_fewest_actions_win():
+    domain, problem = _costed()
+    plan = OptimalPlanner().solve(domain, dataclasses.replace(problem, minimize_cost=False), 30)
+    assert plan.makespan == 2
+    assert sorted(a.action for a in plan.actions) == ["b1", "b2", "direct"]
+    assert plan.stats.actions_minimal and plan.stats.cost is None
