@@ -84,3 +84,22 @@ def test_malformed_problems_name_what_is_wrong(text, message):
 def test_the_shipped_domain_parses_again_from_text():
     assert parse_domain(domain_text()).actions.keys() == parse_domain(domain_text()).actions.keys()
     assert (FIXTURES / "handover_two_blocks.pddl").exists()
+
+
+def test_every_paper_instance_reads_under_the_strict_reader(domain):
+    from llmmap.pddl.check import check_problem
+    from llmmap.pipeline import problem_name
+    from llmmap.problem.writer import get_writer
+    from llmmap.tasks.registry import FAMILIES, generate
+
+    writer = get_writer("builtin")
+    count = 0
+    for family in FAMILIES:
+        for seed in range(20):
+            task = generate(family, seed)
+            written = writer.write(task.scene, task.instruction, problem_name(task))
+            again = parse_problem(problem_to_pddl(written), domain)  # every name checked
+            check_problem(domain, again)
+            assert (again.init, again.goal) == (written.init, written.goal)
+            count += 1
+    assert count == 80
