@@ -94,3 +94,22 @@ def test_every_planner_solves_an_ipc_instance_through_solve(planner):
         pytest.skip(str(e))
     assert plan.stats.planner == planner and plan.makespan >= 3
     assert llmmap.check(domain_text, problem_text, plan, agent_type="elevator").success
+
+
+@pytest.mark.slow
+@needs_ipc
+@pytest.mark.parametrize(
+    ("planner", "folder", "instance"),
+    [
+        ("seq-deorder", "gripper", "prob01"),  # untyped
+        ("seq-deorder", "storage", "p01"),  # `either` in a predicate
+        ("seq-deorder-bfws", "blocks", "probBLOCKS-4-0"),
+    ],
+)
+def test_the_outside_planners_read_untyped_and_either_domains(planner, folder, instance):
+    domain_text, problem_text = _texts(folder, instance)
+    try:
+        plan = llmmap.solve(domain_text, problem_text, planner, 120)
+    except PlannerMissing as e:
+        pytest.skip(str(e))
+    assert llmmap.check(domain_text, problem_text, plan).success

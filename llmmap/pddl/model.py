@@ -93,6 +93,22 @@ class Domain:
     def has_costs(self) -> bool:
         return any(a.cost for a in self.actions.values())
 
+    def widened(self, typ: str) -> str:
+        """Return the type itself, or for `(either a b)` the closest type above all members:
+        what a writer for readers without `either` may put in a predicate's signature, where
+        a wider type only allows atoms that no action makes."""
+        members = either_members(typ)
+        if len(members) == 1:
+            return typ
+        above = self._ancestors(members[0])
+        return next(t for t in above if all(self.is_subtype(m, t) for m in members))
+
+    def _ancestors(self, typ: str) -> list[str]:
+        out = [typ]
+        while out[-1] != ROOT_TYPE and out[-1] in self.types and len(out) <= len(self.types):
+            out.append(self.types[out[-1]])
+        return [*out, ROOT_TYPE]
+
     def is_subtype(self, sub: str, sup: str) -> bool:
         """Return whether type `sub` is `sup` (one of `sup`'s members, for an `either` type)
         or one of its descendants."""

@@ -127,7 +127,9 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
     for pred in domain.predicates.values():
         drop = None if pred.name in split.shared else split.hand_arg.get(pred.name)
         sig = OrderedDict(
-            (q.name.lstrip("?"), user_type(q.type)) for i, q in enumerate(pred.params) if i != drop
+            (q.name.lstrip("?"), user_type(domain.widened(q.type)))
+            for i, q in enumerate(pred.params)
+            if i != drop
         )
         fluents[pred.name] = Fluent(pred.name, tm.BoolType(), sig, environment=env)
         if pred.name not in split.hand_arg or pred.name in split.shared:

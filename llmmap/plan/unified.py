@@ -53,10 +53,18 @@ def domain_to_pddl(domain: Domain) -> str:
         if t != ROOT_TYPE or t in domain.top_level
     )
     constants = " ".join(f"{c} - {t}" for c, t in domain.constants.items())
+    # UP's reader takes no `either`: a predicate gets the members' closest common type.
     predicates = "\n    ".join(
-        f"({p.name}{''.join(f' {q.name} - {q.type}' for q in p.params)})"
+        f"({p.name}{''.join(f' {q.name} - {domain.widened(q.type)}' for q in p.params)})"
         for p in domain.predicates.values()
     )
+    for a in domain.actions.values():
+        either = [p.name for p in a.params if p.type != domain.widened(p.type)]
+        if either:
+            raise PddlError(
+                f"action {a.name}: parameter {either[0]} has an `either` type, which "
+                "the PDDL written for the other planners cannot express; use --planner optimal"
+            )
     actions = "\n".join(
         f"  (:action {a.name}\n"
         f"    :parameters ({' '.join(f'{p.name} - {p.type}' for p in a.params)})\n"
@@ -67,7 +75,7 @@ def domain_to_pddl(domain: Domain) -> str:
     return (
         f"(define (domain {domain.name})\n"
         "  (:requirements :strips :typing)\n"
-        f"  (:types {types})\n"
+        + (f"  (:types {types})\n" if types else "")
         + (f"  (:constants {constants})\n" if constants else "")
         + f"  (:predicates\n    {predicates})\n{actions}\n)\n"
     )
