@@ -103,6 +103,7 @@ def test_every_planner_solves_an_ipc_instance_through_solve(planner):
     [
         ("seq-deorder", "gripper", "prob01"),  # untyped
         ("seq-deorder", "storage", "p01"),  # `either` in a predicate
+        ("seq-deorder", "logistics00", "probLOGISTICS-4-0"),  # (in ?obj ?obj)
         ("seq-deorder-bfws", "blocks", "probBLOCKS-4-0"),
     ],
 )

@@ -359,7 +359,20 @@ def _predicate(p: Sym | Expr, what: str, typed: list) -> Predicate:
         raise PddlError(f"{what} line {p.line}: expected (predicate ?x - type)")
     params = _typed_list(p.items[1:], what)
     typed += [(t.type, sym) for t, sym in params]
-    return Predicate(p.items[0].text, tuple(t for t, _ in params))
+    return Predicate(p.items[0].text, _distinct(t for t, _ in params))
+
+
+def _distinct(params) -> tuple[TypedName, ...]:
+    """Rename repeated parameter names, as in IPC logistics' (in ?obj ?obj): a predicate's
+    parameter names mean nothing, but writers for other planners must not repeat them."""
+    out: list[TypedName] = []
+    for t in params:
+        name, n = t.name, 1
+        while any(o.name == name for o in out):
+            n += 1
+            name = f"{t.name}{n}"
+        out.append(TypedName(name, t.type))
+    return tuple(out)
 
 
 def _functions(item: Expr, what: str, typed: list) -> dict[str, Predicate]:
@@ -467,7 +480,10 @@ def parse_problem(text: str, domain: Domain | None = None) -> Problem:
     values: dict[Atom, int] = {}
     for a in sections[":init"].items[1:]:
         if isinstance(a, Expr) and a.head() == "=":
-            values.update([_function_value(a, what)])
+            term, value = _function_value(a, what)
+            if domain is not None and term.predicate not in domain.functions:
+                raise PddlError(f"{_at(what, a)}: undeclared function {term.predicate!r}")
+            values[term] = value
         else:
             init.append(_atom(a, what, scope))
     if ":goal" not in sections:
