@@ -177,6 +177,12 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
         return exp if hand == owner else em.Dot(agents[hand], exp)
 
     for schema in domain.actions.values():
+        either = [p.name for p in schema.params if p.type != domain.widened(p.type)]
+        if either:
+            raise PddlError(
+                f"multi-agent view: action {schema.name}: parameter {either[0]} has an "
+                "`either` type, which the view cannot express; use --planner optimal"
+            )
         hand_at = _hand_param(domain, schema)
         owners = split.hands[:1]
         if hand_at is not None:  # the agents whose type fits the parameter's
