@@ -124,16 +124,17 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from llmmap.formats import read_plan, read_task
 
     task = read_task(args.task_file)
-    report = validate(task, read_plan(args.plan_file))
-    if args.json:
+    return print_report(validate(task, read_plan(args.plan_file)), args.json, "true goal reached")
+
+
+def print_report(report, as_json: bool, reached: str, rule: bool = False) -> int:
+    """Print an execution report, as JSON or one line; return the exit code (1: invalid)."""
+    if as_json:
         print(report.model_dump_json(indent=2))
     elif report.success:
-        print(
-            f"valid: {report.steps_executed} steps, {report.actions_executed} actions, "
-            "true goal reached"
-        )
+        print(f"valid: {report.steps_executed} steps, {report.actions_executed} actions, {reached}")
     else:
-        print(f"invalid: {report.failure}")
+        print(f"invalid: {report.failure}" + (f" (rule {report.failure.rule})" if rule else ""))
     return 0 if report.success else 1
 
 
@@ -150,9 +151,22 @@ def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_planner_arguments(p: argparse.ArgumentParser) -> None:
+    """--planner and --timeout, as `plan` and `solve` take them."""
+    from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
+
+    p.add_argument("--planner", default="optimal", choices=planner_names())
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="SECONDS",
+        help="planner deadline (default %(default)s)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     from llmmap import __version__
-    from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
 
     parser = argparse.ArgumentParser(
         prog="llmmap",
@@ -176,14 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--task", metavar="FAMILY", help="generate a task of this family")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--task-file", metavar="FILE", help="plan a task file instead")
-    p.add_argument("--planner", default="optimal", choices=planner_names())
-    p.add_argument(
-        "--timeout",
-        type=float,
-        default=DEFAULT_TIMEOUT_S,
-        metavar="SECONDS",
-        help="planner deadline (default %(default)s)",
-    )
+    add_planner_arguments(p)
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
     _add_llm_arguments(p)
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")

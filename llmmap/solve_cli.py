@@ -59,6 +59,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_check(args: argparse.Namespace) -> int:
+    from llmmap.cli import print_report
     from llmmap.execute.executor import execute_problem
     from llmmap.solving import load, read_plan_file, read_text
 
@@ -66,16 +67,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         read_text(args.domain, "domain"), read_text(args.problem, "problem"), args.agent_type
     )
     report = execute_problem(domain, problem, read_plan_file(args.plan, domain, problem))
-    if args.json:
-        print(report.model_dump_json(indent=2))
-    elif report.success:
-        print(
-            f"valid: {report.steps_executed} steps, {report.actions_executed} actions, "
-            "the goal holds"
-        )
-    else:
-        print(f"invalid: {report.failure} (rule {report.failure.rule})")
-    return 0 if report.success else 1
+    return print_report(report, args.json, "the goal holds", rule=True)
 
 
 def _agent_type(p: argparse.ArgumentParser) -> None:
@@ -87,19 +79,12 @@ def _agent_type(p: argparse.ArgumentParser) -> None:
 
 
 def add_commands(sub) -> None:
-    from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
+    from llmmap.cli import add_planner_arguments
 
     p = sub.add_parser("solve", help="plan any PDDL domain and problem into parallel steps")
     p.add_argument("domain", metavar="DOMAIN.pddl")
     p.add_argument("problem", metavar="PROBLEM.pddl")
-    p.add_argument("--planner", default="optimal", choices=planner_names())
-    p.add_argument(
-        "--timeout",
-        type=float,
-        default=DEFAULT_TIMEOUT_S,
-        metavar="SECONDS",
-        help="planner deadline (default %(default)s)",
-    )
+    add_planner_arguments(p)
     p.add_argument("--json", metavar="PATH", help="write the plan as plan/1 JSON")
     p.add_argument("--ipc", metavar="FILE", help="write the plan in the sequential IPC format")
     _agent_type(p)

@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, Any
 from llmmap.errors import PddlError, PlannerCrashed
 from llmmap.pddl.grounding import GroundAction, instantiate
 from llmmap.pddl.model import ROOT_TYPE, ActionSchema, Atom, Domain, Problem
-from llmmap.plan.unified import up_environment
+from llmmap.plan.unified import refuse_either_parameters, up_environment
 
 if TYPE_CHECKING:
     from unified_planning.model.multi_agent import MultiAgentProblem
@@ -176,13 +176,8 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
         exp = em.FluentExp(fluent, rest)
         return exp if hand == owner else em.Dot(agents[hand], exp)
 
+    refuse_either_parameters(domain, "the multi-agent view")
     for schema in domain.actions.values():
-        either = [p.name for p in schema.params if p.type != domain.widened(p.type)]
-        if either:
-            raise PddlError(
-                f"multi-agent view: action {schema.name}: parameter {either[0]} has an "
-                "`either` type, which the view cannot express; use --planner optimal"
-            )
         hand_at = _hand_param(domain, schema)
         owners = split.hands[:1]
         if hand_at is not None:  # the agents whose type fits the parameter's

@@ -58,13 +58,7 @@ def domain_to_pddl(domain: Domain) -> str:
         f"({p.name}{''.join(f' {q.name} - {domain.widened(q.type)}' for q in p.params)})"
         for p in domain.predicates.values()
     )
-    for a in domain.actions.values():
-        either = [p.name for p in a.params if p.type != domain.widened(p.type)]
-        if either:
-            raise PddlError(
-                f"action {a.name}: parameter {either[0]} has an `either` type, which "
-                "the PDDL written for the other planners cannot express; use --planner optimal"
-            )
+    refuse_either_parameters(domain, "the PDDL written for the other planners")
     actions = "\n".join(
         f"  (:action {a.name}\n"
         f"    :parameters ({' '.join(f'{p.name} - {p.type}' for p in a.params)})\n"
@@ -79,6 +73,18 @@ def domain_to_pddl(domain: Domain) -> str:
         + (f"  (:constants {constants})\n" if constants else "")
         + f"  (:predicates\n    {predicates})\n{actions}\n)\n"
     )
+
+
+def refuse_either_parameters(domain: Domain, writer: str) -> None:
+    """Raise PddlError for an action parameter of an `either` type, which the writer cannot
+    express (in a predicate it is widened instead: see Domain.widened)."""
+    for a in domain.actions.values():
+        either = [p.name for p in a.params if p.type != domain.widened(p.type)]
+        if either:
+            raise PddlError(
+                f"action {a.name}: parameter {either[0]} has an `either` type, which "
+                f"{writer} cannot express; use --planner optimal"
+            )
 
 
 def _atoms(atoms: Iterable[Atom | str]) -> str:
