@@ -60,13 +60,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 def cmd_check(args: argparse.Namespace) -> int:
     from llmmap.cli import print_report
-    from llmmap.execute.executor import execute_problem
-    from llmmap.solving import load, read_plan_file, read_text
+    from llmmap.solving import check_file, read_text
 
-    domain, problem = load(
-        read_text(args.domain, "domain"), read_text(args.problem, "problem"), args.agent_type
-    )
-    report = execute_problem(domain, problem, read_plan_file(args.plan, domain, problem))
+    domain, problem = read_text(args.domain, "domain"), read_text(args.problem, "problem")
+    report = check_file(domain, problem, args.plan, args.agent_type)
     return print_report(report, args.json, "the goal holds", rule=True)
 
 
@@ -74,7 +71,8 @@ def _agent_type(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--agent-type",
         metavar="TYPE",
-        help="objects of this type are agents, one action each per step (default: hand)",
+        help="objects of this type are agents, one action each per step (default: hand; "
+        "`check` of a plan/1 file: the type of the plan's hands)",
     )
 
 

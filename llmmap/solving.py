@@ -18,7 +18,7 @@ from llmmap.execute.executor import ExecutionReport, execute_problem
 from llmmap.pddl.check import check_problem
 from llmmap.pddl.costs import action_cost, minimises_cost
 from llmmap.pddl.grounding import instantiate
-from llmmap.pddl.model import AGENT_TYPE, Domain, Problem
+from llmmap.pddl.model import AGENT_TYPE, Domain, Problem, either_type
 from llmmap.pddl.parser import parse_domain, parse_problem, read_sexpr
 from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S, get_planner
@@ -162,6 +162,24 @@ def read_plan_file(path: str | Path, domain: Domain, problem: Problem) -> Parall
 def check(
     domain_text: str, problem_text: str, plan: ParallelPlan, agent_type: str | None = None
 ) -> ExecutionReport:
-    """Check a plan under the parallel rules from the problem's initial state to its goal."""
+    """Check a plan under the parallel rules from the problem's initial state to its goal.
+    Without `agent_type`, the agents are those the plan names as its `hands` (the closest
+    type of them all), or of type `hand` when it names none of the problem's objects."""
     domain, problem = load(domain_text, problem_text, agent_type)
+    if agent_type is None:
+        domain = dataclasses.replace(domain, agent_type=_agent_type_of(domain, problem, plan))
     return execute_problem(domain, problem, plan)
+
+
+def check_file(
+    domain_text: str, problem_text: str, plan_path: str | Path, agent_type: str | None = None
+) -> ExecutionReport:
+    """Check a plan/1 JSON or IPC plan file, as `check` does."""
+    domain, problem = load(domain_text, problem_text, agent_type)
+    return check(domain_text, problem_text, read_plan_file(plan_path, domain, problem), agent_type)
+
+
+def _agent_type_of(domain: Domain, problem: Problem, plan: ParallelPlan) -> str:
+    objects = problem.all_objects(domain)
+    types = sorted({objects[h] for h in plan.hands if h in objects})
+    return domain.widened(either_type(types)) if types else domain.agent_type

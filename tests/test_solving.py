@@ -39,6 +39,8 @@ def test_solve_returns_a_checked_plan_with_the_agents_and_its_cost():
     for step in plan.steps:
         used = [h for a in step for h in a.hands]
         assert len(used) == len(set(used))
+    # the plan's hands tell `check` the agents' type: elevator, above fast- and slow-elevator
+    assert llmmap.check(domain_text, problem_text, plan).success
 
 
 @needs_ipc

@@ -99,7 +99,7 @@ class Domain:
         a wider type only allows atoms that no action makes."""
         members = either_members(typ)
         if len(members) == 1:
-            return typ
+            return members[0]
         above = self._ancestors(members[0])
         return next(t for t in above if all(self.is_subtype(m, t) for m in members))
 
