@@ -152,10 +152,6 @@ def _typed_list(
     return out
 
 
-def _names(items, what: str, default_type: str = ROOT_TYPE) -> list[TypedName]:
-    return [t for t, _ in _typed_list(items, what, default_type)]
-
-
 @dataclass(frozen=True)
 class _Scope:
     """What a formula may name: the domain's predicates and constants (or the problem's
@@ -166,6 +162,8 @@ class _Scope:
     variables: frozenset[str] = frozenset()
     known: str = "a constant of the domain"
     functions: dict[str, Predicate] | None = None
+    # In a problem: each object's type, and the domain to check it against the predicate's.
+    typed: tuple[Domain, dict[str, str]] | None = None
 
     def atom(self, expr: Expr, syms: list[Sym], what: str) -> Atom:
         name = syms[0]
@@ -182,6 +180,14 @@ class _Scope:
                     raise PddlError(f"{_at(what, arg)}: undeclared variable {arg.text!r}")
             elif arg.text not in self.names:
                 raise PddlError(f"{_at(what, arg)}: {arg.text!r} is not {self.known}")
+        if self.typed is not None:
+            domain, types = self.typed
+            for arg, param in zip(syms[1:], pred.params, strict=True):
+                if not domain.is_subtype(types[arg.text], param.type):
+                    raise PddlError(
+                        f"{_at(what, arg)}: {arg.text!r} has type {types[arg.text]}, "
+                        f"{name.text} needs type {param.type}"
+                    )
         return Atom(name.text, tuple(s.text for s in syms[1:]))
 
 
@@ -472,8 +478,13 @@ def parse_problem(text: str, domain: Domain | None = None) -> Problem:
             objects[t.name] = t.type
     scope = None
     if domain is not None:
-        names = frozenset(objects) | frozenset(domain.constants)
-        scope = _Scope(dict(domain.predicates), names, known="an object of the problem")
+        types = {**domain.constants, **objects}
+        scope = _Scope(
+            dict(domain.predicates),
+            frozenset(types),
+            known="an object of the problem",
+            typed=(domain, types),
+        )
     if ":init" not in sections:
         raise PddlError(f"{what}: missing (:init ...)")
     init: list[Atom] = []

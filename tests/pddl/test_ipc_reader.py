@@ -61,6 +61,7 @@ def test_an_undeclared_or_unsupported_name_is_one_line_naming_where(old, new, me
         ("(at plane a)", "(at plane x)", "line 4, column 20: 'x' is not an object"),
         ("(at plane a)", "(parked plane a)", "undeclared predicate 'parked'"),
         ("plane - aircraft", "plane - jet", "undeclared type 'jet'"),
+        ("(at plane a)", "(at a plane)", "column 14: 'a' has type city, at needs type aircraft"),
         ("(:domain nospace)", "(:domain other)", "the problem is for domain 'other'"),
     ],
 )
