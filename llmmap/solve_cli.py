@@ -36,6 +36,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.json:
         write_json_model(args.json, plan)
     if args.ipc:
+        Path(args.ipc).parent.mkdir(parents=True, exist_ok=True)
         Path(args.ipc).write_text(to_ipc(plan, stats.cost))
     console = Console()
     console.print(_agents_table(plan))
@@ -67,12 +68,11 @@ def cmd_check(args: argparse.Namespace) -> int:
     return print_report(report, args.json, "the goal holds", rule=True)
 
 
-def _agent_type(p: argparse.ArgumentParser) -> None:
+def _agent_type(p: argparse.ArgumentParser, default: str = "hand") -> None:
     p.add_argument(
         "--agent-type",
         metavar="TYPE",
-        help="objects of this type are agents, one action each per step (default: hand; "
-        "`check` of a plan/1 file: the type of the plan's hands)",
+        help=f"objects of this type are agents, one action each per step (default: {default})",
     )
 
 
@@ -93,5 +93,5 @@ def add_commands(sub) -> None:
     p.add_argument("problem", metavar="PROBLEM.pddl")
     p.add_argument("plan", metavar="PLAN")
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
-    _agent_type(p)
+    _agent_type(p, "the type of a plan/1 file's hands, else hand")
     p.set_defaults(run=cmd_check)
