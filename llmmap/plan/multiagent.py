@@ -36,9 +36,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from llmmap.errors import PddlError, PlannerCrashed
-from llmmap.pddl.grounding import AGENT_TYPE, GroundAction, instantiate
+from llmmap.pddl.grounding import GroundAction, instantiate
 from llmmap.pddl.model import ROOT_TYPE, ActionSchema, Atom, Domain, Problem
-from llmmap.plan.unified import up_environment
+from llmmap.plan.unified import refuse_either_parameters, up_environment
 
 if TYPE_CHECKING:
     from unified_planning.model.multi_agent import MultiAgentProblem
@@ -67,10 +67,11 @@ class HandSplit:
 def hand_split(domain: Domain, problem: Problem) -> HandSplit:
     """Return the agents and how each predicate splits between agents and environment."""
     objects = problem.all_objects(domain)
-    hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, AGENT_TYPE))
+    hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, domain.agent_type))
     hand_arg: dict[str, int] = {}
     for pred in domain.predicates.values():
-        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, AGENT_TYPE)]
+        agent = domain.agent_type
+        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, agent)]
         if len(where) > 1:
             raise PddlError(f"multi-agent view: predicate {pred.name} names two hands")
         if where:
@@ -92,7 +93,7 @@ def hand_split(domain: Domain, problem: Problem) -> HandSplit:
 
 
 def _hand_param(domain: Domain, schema: ActionSchema) -> int | None:
-    where = [i for i, p in enumerate(schema.params) if domain.is_subtype(p.type, AGENT_TYPE)]
+    where = [i for i, p in enumerate(schema.params) if domain.is_subtype(p.type, domain.agent_type)]
     if len(where) > 1:
         raise PddlError(f"multi-agent view: skill {schema.name} takes two hand parameters")
     return where[0] if where else None
@@ -126,7 +127,9 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
     for pred in domain.predicates.values():
         drop = None if pred.name in split.shared else split.hand_arg.get(pred.name)
         sig = OrderedDict(
-            (q.name.lstrip("?"), user_type(q.type)) for i, q in enumerate(pred.params) if i != drop
+            (q.name.lstrip("?"), user_type(domain.widened(q.type)))
+            for i, q in enumerate(pred.params)
+            if i != drop
         )
         fluents[pred.name] = Fluent(pred.name, tm.BoolType(), sig, environment=env)
         if pred.name not in split.hand_arg or pred.name in split.shared:
@@ -143,14 +146,16 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
     objects = {
         n: Object(n, user_type(t), env)
         for n, t in problem.all_objects(domain).items()
-        if not domain.is_subtype(t, AGENT_TYPE)
+        if not domain.is_subtype(t, domain.agent_type)
     }
     if split.shared:
         for hand in split.hands:
             if split.hand_object(hand) in objects:
                 raise PddlError(f"multi-agent view: object {split.hand_object(hand)!r} is taken")
-            objects[hand] = Object(split.hand_object(hand), user_type(AGENT_TYPE), env)
+            objects[hand] = Object(split.hand_object(hand), user_type(domain.agent_type), env)
     ma.add_objects(objects.values())
+
+    typed = problem.all_objects(domain)
 
     def term(arg: str, binding: Mapping[str, Any]) -> Any:
         return binding[arg] if arg.startswith("?") else objects[arg]
@@ -171,9 +176,13 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
         exp = em.FluentExp(fluent, rest)
         return exp if hand == owner else em.Dot(agents[hand], exp)
 
+    refuse_either_parameters(domain, "the multi-agent view")
     for schema in domain.actions.values():
         hand_at = _hand_param(domain, schema)
-        owners = split.hands if hand_at is not None else split.hands[:1]
+        owners = split.hands[:1]
+        if hand_at is not None:  # the agents whose type fits the parameter's
+            kind = schema.params[hand_at].type
+            owners = tuple(h for h in split.hands if domain.is_subtype(typed[h], kind))
         for owner in owners:
             params = OrderedDict(
                 (p.name.lstrip("?"), user_type(p.type))
