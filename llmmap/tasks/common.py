@@ -13,8 +13,10 @@ from llmmap.scene.model import (
     Area,
     AreaLines,
     Human,
+    PointKind,
     Position,
     SceneObject,
+    ScenePoint,
     Table,
 )
 

@@ -90,11 +90,11 @@ def test_every_paper_instance_reads_under_the_strict_reader(domain):
     from llmmap.pddl.check import check_problem
     from llmmap.pipeline import problem_name
     from llmmap.problem.writer import get_writer
-    from llmmap.tasks.registry import FAMILIES, generate
+    from llmmap.tasks.registry import PAPER_FAMILIES, generate
 
     writer = get_writer("builtin")
     count = 0
-    for family in FAMILIES:
+    for family in PAPER_FAMILIES:
         for seed in range(20):
             task = generate(family, seed)
             written = writer.write(task.scene, task.instruction, problem_name(task))
