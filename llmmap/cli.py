@@ -46,42 +46,58 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from llmmap.formats import write_json_model
     from llmmap.tasks.registry import generate
 
     task = generate(args.task, args.seed)
-    if args.output:
-        write_json_model(args.output, task)
-        print(f"wrote {args.output}: {task.family} seed {task.seed} ({task.variant})")
+    return _write_or_print(args.output, task, f"{task.family} seed {task.seed} ({task.variant})")
+
+
+def _write_or_print(output: str | None, value, what: str) -> int:
+    """Write the file and say what it holds, or print the JSON when no file is named."""
+    from llmmap.formats import write_json_model
+
+    if output:
+        write_json_model(output, value)
+        print(f"wrote {output}: {what}")
     else:
-        print(task.model_dump_json(indent=2))
+        print(value.model_dump_json(indent=2))
     return 0
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.formats import write_json_model
     from llmmap.llm.arguments import model_options
-    from llmmap.pipeline import plan_task, plan_task_directly
+    from llmmap.pipeline import custom_task, plan_scene, plan_task, plan_task_directly
+    from llmmap.problem.goal import read_goal
     from llmmap.problem.llm_writer import WriterMode
 
-    task = _load_task(args)
+    scene = _load_scene(args)
+    task = None if scene is not None else _load_task(args)
     options = model_options(args, record=args.llm_record)
+    writing = {
+        "llm": args.llm,
+        "planner": args.planner,
+        "timeout": args.timeout,
+        "llm_options": options,
+        "llm_mode": WriterMode(args.llm_mode),
+        "max_repairs": args.max_repairs,
+    }
     if args.direct:
         if args.llm == "builtin":
             raise InputError(
                 "--direct needs a model: --llm openai:MODEL, local:PATH or replay:FILE"
             )
+        if scene is not None:
+            if args.goal is None:
+                raise InputError("--direct with --scene needs --goal: the goal to check it by")
+            task = custom_task(scene, _instruction(args), read_goal(scene, args.goal))
         run = plan_task_directly(task, args.llm, options)
+    elif scene is not None:
+        instruction = _instruction(args) if args.goal is None else _instruction(args, "")
+        run = plan_scene(scene, instruction, goal=args.goal, **writing)
+        task = custom_task(scene, instruction, _goal_atoms(run.goal_pddl))
     else:
-        run = plan_task(
-            task,
-            llm=args.llm,
-            planner=args.planner,
-            timeout=args.timeout,
-            llm_options=options,
-            llm_mode=WriterMode(args.llm_mode),
-            max_repairs=args.max_repairs,
-        )
+        run = plan_task(task, **writing)
     if args.json:
         write_json_model(args.json, run.plan)
     if args.pddl_dir:
@@ -93,7 +109,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         (out / "problem.pddl").write_text(run.problem_pddl)
     from llmmap.render.terminal import print_run
 
-    print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
+    title = f"scene {args.scene}" if scene is not None else None
+    print_run(
+        _console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir}, title=title
+    )
     if args.show:
         _print_pictures(_pictures(run.plan, task, args.show))
     if args.simulate:
@@ -168,6 +187,84 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0 if report.success else 1
 
 
+def _load_scene(args: argparse.Namespace):
+    """The scene file of `plan --scene`, or None when a task is planned instead."""
+    from llmmap.formats import read_scene
+
+    given = [f for f in ("task", "task_file") if getattr(args, f, None)]
+    if args.scene is None:
+        if args.instruction is not None or args.instruction_file is not None or args.goal:
+            raise InputError("--instruction, --instruction-file and --goal go with --scene FILE")
+        return None
+    if given:
+        raise InputError("give either --scene FILE or a task (--task, --task-file), not both")
+    return read_scene(args.scene)
+
+
+def _instruction(args: argparse.Namespace, default: str | None = None) -> str:
+    """The instruction from --instruction, or a file, or standard input for `-`."""
+    if args.instruction is not None and args.instruction_file is not None:
+        raise InputError("give the instruction once: --instruction TEXT or --instruction-file")
+    if args.instruction is not None:
+        return args.instruction
+    if args.instruction_file is None:
+        if default is not None:
+            return default
+        raise InputError(
+            'say what to do: --instruction "...", --instruction-file FILE (- for stdin) '
+            'or --goal "(and ...)"'
+        )
+    if args.instruction_file == "-":
+        return sys.stdin.read()
+    try:
+        return Path(args.instruction_file).read_text()
+    except FileNotFoundError:
+        raise InputError(f"instruction file not found: {args.instruction_file}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"cannot read instruction file {args.instruction_file}: {e}") from None
+
+
+def _goal_atoms(goal_pddl: str):
+    from llmmap.pddl.parser import parse_goal
+
+    return parse_goal(goal_pddl)
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    """Write a scene file: from a detector's output, or a generated task's scene."""
+    from llmmap.formats import read_detections
+    from llmmap.scene.model import SceneFile
+
+    if bool(args.from_detections) == bool(args.task):
+        raise InputError("give one of --from-detections DETS.json or --task FAMILY --seed N")
+    if args.from_detections:
+        from llmmap.scene.detections import scene_from_detections
+
+        scene = scene_from_detections(read_detections(args.from_detections))
+        what = f"{len(scene.objects)} objects, {len(scene.points)} points"
+    else:
+        from llmmap.tasks.registry import generate
+
+        task = generate(args.task, args.seed)
+        scene = SceneFile.of(task.scene)
+        what = f"{task.family} seed {task.seed}, instruction: {task.instruction}"
+    return _write_or_print(args.output, scene, what)
+
+
+SCHEMAS = ("scene", "task", "plan", "detections")
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    from llmmap.plan.model import ParallelPlan
+    from llmmap.scene.detections import Detections
+    from llmmap.scene.model import SceneFile
+    from llmmap.tasks.model import Task
+
+    model = {"scene": SceneFile, "task": Task, "plan": ParallelPlan, "detections": Detections}
+    print(json.dumps(model[args.what].model_json_schema(), indent=2))
+    return 0
+
+
 def _pictures(plan, task, out_dir: str) -> dict[str, Path]:
     try:
         from llmmap.render.pictures import render_plan_pictures
@@ -193,16 +290,17 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from llmmap.formats import read_plan, read_task
 
     task = read_task(args.task_file)
-    report = validate(task, read_plan(args.plan_file))
-    if args.json:
+    return print_report(validate(task, read_plan(args.plan_file)), args.json, "true goal reached")
+
+
+def print_report(report, as_json: bool, reached: str, rule: bool = False) -> int:
+    """Print an execution report, as JSON or one line; return the exit code (1: invalid)."""
+    if as_json:
         print(report.model_dump_json(indent=2))
     elif report.success:
-        print(
-            f"valid: {report.steps_executed} steps, {report.actions_executed} actions, "
-            "true goal reached"
-        )
+        print(f"valid: {report.steps_executed} steps, {report.actions_executed} actions, {reached}")
     else:
-        print(f"invalid: {report.failure}")
+        print(f"invalid: {report.failure}" + (f" (rule {report.failure.rule})" if rule else ""))
     return 0 if report.success else 1
 
 
@@ -219,9 +317,24 @@ def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from llmmap import __version__
+def add_planner_arguments(p: argparse.ArgumentParser) -> None:
+    """--planner and --timeout, as `plan` and `solve` take them."""
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
+
+    p.add_argument("--planner", default="optimal", choices=planner_names())
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="SECONDS",
+        help="planner deadline (default %(default)s)",
+    )
+
+
+def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
+    """The whole command line; `evaluate=False` leaves out bench and report, whose imports
+    (the bench runner, metrics, process pools) cost every other command a tenth of a second."""
+    from llmmap import __version__
 
     parser = argparse.ArgumentParser(
         prog="llmmap",
@@ -241,18 +354,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="FILE", help="task file to write (default: stdout)")
     p.set_defaults(run=cmd_generate)
 
+    p = sub.add_parser("scene", help="write a scene file: from detections or a generated task")
+    p.add_argument("--from-detections", metavar="DETS.json", help="an llmmap.detections/1 file")
+    p.add_argument("--task", metavar="FAMILY", help="the scene of a generated task, no answer")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("-o", "--output", metavar="FILE", help="scene file to write (default: stdout)")
+    p.set_defaults(run=cmd_scene)
+
+    p = sub.add_parser("schema", help="print the JSON Schema of a file format")
+    p.add_argument("what", choices=SCHEMAS)
+    p.set_defaults(run=cmd_schema)
+
     p = sub.add_parser("plan", help="write the problem, plan it and check the plan")
     p.add_argument("--task", metavar="FAMILY", help="generate a task of this family")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--task-file", metavar="FILE", help="plan a task file instead")
-    p.add_argument("--planner", default="optimal", choices=planner_names())
+    p.add_argument("--scene", metavar="FILE", help="plan in a scene file (llmmap.scene/1)")
+    p.add_argument("--instruction", metavar="TEXT", help="what to do, with --scene")
     p.add_argument(
-        "--timeout",
-        type=float,
-        default=DEFAULT_TIMEOUT_S,
-        metavar="SECONDS",
-        help="planner deadline (default %(default)s)",
+        "--instruction-file", metavar="FILE", help="the instruction from a file, - for stdin"
     )
+    p.add_argument(
+        "--goal", metavar="PDDL", help='the goal as PDDL, "(and ...)", instead of an instruction'
+    )
+    add_planner_arguments(p)
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
     _add_llm_arguments(p)
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
@@ -321,14 +446,35 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=cmd_simulate)
 
-    from llmmap.evaluate.cli import add_commands
+    if evaluate:
+        from llmmap.evaluate.cli import add_commands
 
-    add_commands(sub)
+        add_commands(sub)
+    from llmmap.solve_cli import add_commands as add_solve_commands
+
+    add_solve_commands(sub)
     return parser
 
 
+PLAIN_COMMANDS = frozenset(
+    {
+        "tasks",
+        "generate",
+        "scene",
+        "schema",
+        "plan",
+        "show",
+        "validate",
+        "simulate",
+        "solve",
+        "check",
+    }
+)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(evaluate=not argv or argv[0] not in PLAIN_COMMANDS)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

@@ -93,7 +93,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     from llmmap.evaluate.executors import EXECUTORS
     from llmmap.pipeline import DEFAULT_PLANNER
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S
-    from llmmap.tasks.registry import FAMILIES
+    from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES
 
     p = subparsers.add_parser(
         "bench",
@@ -105,9 +105,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--families",
         type=_names,
-        default=tuple(FAMILIES),
+        default=PAPER_FAMILIES,
         metavar="F,...",
-        help=f"task families (default: all, {','.join(FAMILIES)})",
+        help=f"task families (default: the paper's, {','.join(PAPER_FAMILIES)}; any of "
+        f"{','.join(FAMILIES)})",
     )
     p.add_argument(
         "--runs",
@@ -160,7 +161,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--executor", choices=EXECUTORS, default="local", help="default local")
     p.add_argument(
-        "--ray-address", metavar="ADDR", help="Ray cluster (default: $RAY_ADDRESS, else local)"
+        "--ray-address",
+        metavar="ADDR",
+        help="Ray cluster: HEAD:6379, ray://HEAD:10001 or auto (default: $RAY_ADDRESS, else "
+        "a new local Ray)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="the result store")
     p.add_argument("--resume", action="store_true", help="skip the instances DIR already holds")

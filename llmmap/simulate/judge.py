@@ -9,8 +9,17 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from llmmap.errors import InputError
 from llmmap.simulate.world import World
-from llmmap.tasks.model import ServeFruitTarget, ServeWaterTarget, StackBlockTarget, Task
+from llmmap.tasks.model import (
+    RearrangeTarget,
+    ServeBothTarget,
+    ServeFruitTarget,
+    ServeWaterTarget,
+    StackAndServeTarget,
+    StackBlockTarget,
+    Task,
+)
 
 # A block is on another when its bottom is within this of the other's top ...
 STACK_Z_TOL = 0.012
@@ -55,10 +64,39 @@ def unmet_goal(world: World, task: Task, holders: dict[str, set[str]]) -> list[s
     """What of the task's true goal does not hold; `holders` maps an object to its hands."""
     target = task.target
     if isinstance(target, StackBlockTarget):
-        return _stack(world, task, target, holders)
+        return _stack(world, task, target.piles, target.tray, holders)
     if isinstance(target, ServeFruitTarget):
-        return _fruit(world, task, target, holders)
-    return _water(world, task, target, holders)
+        return _fruit(world, target.fruits, target.bowl) + _served(
+            world, task, target.bowl, target.serve_point, holders, both=True
+        )
+    if isinstance(target, ServeWaterTarget):
+        return _water(world, task, target, holders)
+    if isinstance(target, StackAndServeTarget):
+        return _stack(world, task, (target.tower,), target.tray, holders) + _served(
+            world, task, target.cup, target.serve_point, holders, both=False
+        )
+    if isinstance(target, ServeBothTarget):
+        both = target.served == target.bowl
+        return (
+            _beads(world, target.target_cup)
+            + _fruit(world, target.fruits, target.bowl)
+            + _served(world, task, target.served, target.serve_point, holders, both=both)
+        )
+    if isinstance(target, RearrangeTarget):
+        return _rearranged(world, task, target, holders)
+    raise InputError(
+        "the simulator judges the goals of the task families (llmmap tasks); "
+        "this task has no answer key it knows"
+    )
+
+
+def check_judgeable(task: Task) -> None:
+    """Refuse, before simulating, a task whose goal the judge cannot read from poses."""
+    if task.target is None:
+        raise InputError(
+            "the simulator judges the goals of the task families (llmmap tasks); a custom "
+            "task's goal cannot be checked from poses yet"
+        )
 
 
 def _point(task: Task, name: str) -> np.ndarray:
@@ -66,11 +104,11 @@ def _point(task: Task, name: str) -> np.ndarray:
     return np.array([p.x, p.y, p.z])
 
 
-def _stack(world, task, target: StackBlockTarget, holders) -> list[str]:
+def _stack(world, task, piles, tray_name: str, holders) -> list[str]:
     unmet = []
-    tray = _point(task, target.tray)
+    tray = _point(task, tray_name)
     half = 0.1  # the tray's half size
-    for pile in target.piles:
+    for pile in piles:
         bottom = world.pose(pile[0])[0]
         if np.max(np.abs(bottom[:2] - tray[:2])) > half or abs(bottom[2] - tray[2]) > TRAY_Z_TOL:
             unmet.append(f"{pile[0]} is not on the tray")
@@ -89,25 +127,51 @@ def _stack(world, task, target: StackBlockTarget, holders) -> list[str]:
     return unmet
 
 
-def _fruit(world, task, target: ServeFruitTarget, holders) -> list[str]:
+def _fruit(world, fruits, bowl_name: str) -> list[str]:
     unmet = []
-    bowl, rotation = world.pose(target.bowl)
-    shape = world.shapes[target.bowl]
-    for fruit in target.fruits:
+    bowl, rotation = world.pose(bowl_name)
+    shape = world.shapes[bowl_name]
+    for fruit in fruits:
         local = rotation.T @ (world.pose(fruit)[0] - bowl)
         inside = math.hypot(local[0], local[1]) < shape.radius - BOWL_INSIDE_MARGIN
         if not (inside and -0.01 < local[2] < BOWL_HEIGHT_TOL):
-            unmet.append(f"{fruit} is not in the {target.bowl}")
-    unmet += _served(world, task, target.bowl, target.serve_point, holders, both=True)
+            unmet.append(f"{fruit} is not in the {bowl_name}")
+    return unmet
+
+
+def _beads(world, cup: str) -> list[str]:
+    beads = list(world.beads)
+    inside = sum(_in_cup(world, cup, b) for b in beads)
+    if not beads or inside < BEADS_IN_SHARE * len(beads):
+        return [f"{cup} has {inside} of {len(beads)} water beads"]
+    return []
+
+
+def _rearranged(world, task, target: RearrangeTarget, holders) -> list[str]:
+    unmet = []
+    lines = task.scene.lines
+    for move in target.moves:
+        at = world.pose(move.object)[0]
+        if move.point is not None:
+            away = float(np.linalg.norm(at[:2] - _point(task, move.point)[:2]))
+            if away > POINT_TOL:
+                unmet.append(f"{move.object} is not at {move.point} ({away * 100:.1f} cm away)")
+        else:
+            y = at[1]
+            inside = {
+                "left": y > lines.left_y,
+                "overlap": lines.right_y <= y <= lines.left_y,
+                "right": y < lines.right_y,
+            }
+            if not inside.get(str(move.area).removesuffix("_area"), False):
+                unmet.append(f"{move.object} is not in the {move.area}")
+        if holders.get(move.object):
+            unmet.append(f"{move.object} is still held")
     return unmet
 
 
 def _water(world, task, target: ServeWaterTarget, holders) -> list[str]:
-    unmet = []
-    beads = [b for b in world.beads]
-    inside = sum(_in_cup(world, target.target_cup, b) for b in beads)
-    if not beads or inside < BEADS_IN_SHARE * len(beads):
-        unmet.append(f"{target.target_cup} has {inside} of {len(beads)} water beads")
+    unmet = _beads(world, target.target_cup)
     store = _point(task, target.store_point)
     cup = world.pose(target.source_cup)[0]
     if np.linalg.norm(cup - store) > POINT_TOL:

@@ -59,6 +59,7 @@ Tick = Callable[[float], None]  # called after every control tick with the simul
 
 def check_plan(task: Task, plan: ParallelPlan) -> None:
     """Reject a plan that does not fit the task: unknown skills, objects or points."""
+    judge.check_judgeable(task)
     scene = task.scene
     known = {o.name for o in scene.objects} | {p.name for p in scene.points}
     known |= {spot_name(o.name) for o in scene.objects} | set(AREAS) | set(HANDS)

@@ -348,10 +348,10 @@ def _add_points(world: mujoco.MjSpec, scene: Scene) -> None:
     for point in scene.points:
         p = point.position
         body = world.worldbody.add_body(name=f"point_{point.name}", pos=[p.x, p.y, p.z])
-        rgba = POINT_COLORS[point.kind]
+        rgba = POINT_COLORS.get(point.kind, (0.3, 0.3, 0.9, 0.6))
         if point.kind == PointKind.TRAY:
             body.add_geom(
-                name="tray",
+                name=f"{point.name}_tray",
                 type=mujoco.mjtGeom.mjGEOM_BOX,
                 size=[TRAY_SIZE / 2, TRAY_SIZE / 2, TRAY_THICKNESS / 2],
                 pos=[0, 0, -TRAY_THICKNESS / 2],

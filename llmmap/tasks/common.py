@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from typing import TypeVar
 
 from llmmap.scene.camera import bbox_for
+from llmmap.scene.fixed_points import HANDOVER_POSITIONS, hand_origins, handover_points
 from llmmap.scene.model import (
     Area,
     AreaLines,
@@ -18,6 +19,8 @@ from llmmap.scene.model import (
     ScenePoint,
     Table,
 )
+
+__all__ = ["HANDOVER_POSITIONS", "hand_origins", "handover_points"]  # and the rest below
 
 T = TypeVar("T")
 
@@ -84,36 +87,6 @@ def make_object(name: str, kind: str, position: Position, size: float, **kw: obj
     return SceneObject(name=name, kind=kind, position=position, bbox=bbox_for(position, size), **kw)
 
 
-def hand_origins() -> tuple[ScenePoint, ...]:
-    return tuple(
-        ScenePoint(
-            name=f"{side}_origin",
-            kind=PointKind.HAND_ORIGIN,
-            label=f"the resting point of the {side} hand",
-            position=Position(x=0.3, y=y, z=1.05),
-            accessible=False,
-            releasable=False,
-        )
-        for side, y in (("left", 0.45), ("right", -0.45))
-    )
-
-
-HANDOVER_POSITIONS = (Position(x=0.56, y=0.07), Position(x=0.56, y=-0.07))
-
-
-def handover_points(releasable: bool) -> tuple[ScenePoint, ...]:
-    return tuple(
-        ScenePoint(
-            name=f"handover_{i}",
-            kind=PointKind.HANDOVER,
-            label=f"handover point {i} in the middle of the table",
-            position=pos,
-            releasable=releasable,
-        )
-        for i, pos in enumerate(HANDOVER_POSITIONS, start=1)
-    )
-
-
 def fixed_spots() -> list[tuple[Position, float]]:
     """The table places taken before any object is put down."""
     return [(p, 0.06) for p in HANDOVER_POSITIONS]
@@ -125,6 +98,32 @@ def human_in_front_of(rng: random.Random, area: Area) -> Human:
 
 def in_front_of_human(human: Human, z: float) -> Position:
     return Position(x=FRONT_X, y=human.position.y, z=z)
+
+
+SERVE_Z = 1.0  # a served thing is held up in front of the human
+TRAY_SIZE = 0.18
+
+
+def serve_point(human: Human) -> ScenePoint:
+    """Where things are held out to the human; nothing may be let go there."""
+    return ScenePoint(
+        name="serve_point",
+        kind=PointKind.SERVE,
+        label="the serve point in front of the human",
+        position=in_front_of_human(human, SERVE_Z),
+        releasable=False,
+    )
+
+
+def tray_before(human: Human) -> ScenePoint:
+    at = in_front_of_human(human, TABLE_Z + 0.01)
+    return ScenePoint(
+        name="tray",
+        kind=PointKind.TRAY,
+        label="the tray in front of the human",
+        position=at,
+        bbox=bbox_for(at, TRAY_SIZE),
+    )
 
 
 def oxford_join(words: Sequence[str], last: str = "and") -> str:

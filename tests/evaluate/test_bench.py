@@ -7,9 +7,11 @@ import sys
 import time
 from collections import Counter
 from contextlib import closing
+from pathlib import Path
 
 import pytest
 
+import llmmap
 from llmmap.cli import main
 from llmmap.errors import InputError, Unsolvable
 from llmmap.evaluate import bench as bench_module
@@ -167,8 +169,8 @@ class FakeRay:
         self.cancelled: list[tuple] = []
         self.address = "unset"
 
-    def init(self, address=None, ignore_reinit_error=False) -> None:
-        self.address = address
+    def init(self, address=None, **options) -> None:
+        self.address, self.options = address, options
 
     def remote(self, fn):
         ray = self
@@ -197,9 +199,11 @@ class FakeRay:
 def test_the_ray_executor_keeps_at_most_j_in_flight_and_cancels_on_close(monkeypatch):
     fake = FakeRay()
     monkeypatch.setitem(sys.modules, "ray", fake)
-    executor = RayExecutor(3, address="ray://head:10001")
+    executor = RayExecutor(3, address="local")  # "local": no cluster to check for first
     assert sorted(executor.map(square, range(7))) == [0, 1, 4, 9, 16, 25, 36]
-    assert fake.most_in_flight == 3 and fake.address == "ray://head:10001"
+    assert fake.most_in_flight == 3 and fake.address == "local"
+    # The driver's llmmap goes to the workers (tests/evaluate/test_ray_executor.py runs it).
+    assert fake.options["runtime_env"]["py_modules"] == [str(Path(llmmap.__file__).parent)]
     with closing(executor.map(square, range(7))) as results:
         next(results)
     assert len(fake.cancelled) == 2  # the two still in flight when the caller stopped
@@ -261,3 +265,13 @@ def test_retry_failed_needs_resume(tmp_path, capsys):
     code = main(["bench", "--families", "servewater", "--out", str(tmp_path), "--retry-failed"])
     assert code == 2
     assert "pass --resume too" in capsys.readouterr().err
+
+
+def test_the_mixed_families_bench_and_report(tmp_path):
+    out = tmp_path / "mixed"
+    code = main(["bench", "--families", "stack-and-serve", "--runs", "1", "--out", str(out)])
+    assert code == 0
+    records = read_records(out)
+    assert records and all(r.family == "stack-and-serve" and r.success for r in records)
+    assert main(["report", str(out), "-o", str(out / "report")]) == 0
+    assert "StackAndServe" in (out / "report" / "report.md").read_text()

@@ -51,11 +51,12 @@ def test_a_grasp_move_release_reaches_the_goal_judged_from_poses():
 
 @pytest.mark.slow
 def test_a_block_let_go_past_the_table_edge_fails_with_one_line(files, capsys):
-    task_file, plan_file = files(one_block_task(ledge=True), carry_plan(to="ledge"))
+    plan = carry_plan(to="ledge", hand="left", block="green_block")
+    task_file, plan_file = files(one_block_task(ledge=True), plan)
     assert main(["simulate", task_file, plan_file, "--no-render"]) == 1
     out = capsys.readouterr().out
     fell = [line for line in out.splitlines() if "fell off the table" in line]
-    assert fell and fell[0].strip().startswith("step 3 -: red_block fell off the table")
+    assert fell and fell[0].strip().startswith("step 3 -: green_block fell off the table")
 
 
 @pytest.mark.slow

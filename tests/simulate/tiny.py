@@ -9,8 +9,9 @@ from llmmap.tasks.model import StackBlockTarget, Task
 
 
 def one_block_task(ledge: bool = False) -> Task:
-    """A red block in the right area and a tray in front of the human; with `ledge`, also a
-    point just past the table's right edge, where a released block falls to the floor."""
+    """A red block in the right area and a tray in front of the human.  With `ledge`, also a
+    green block on the left, and a point at the table's left edge with a blue block on it:
+    a block let go there goes beside the blue one, past the edge, and falls."""
     points = [
         *hand_origins(),
         ScenePoint(
@@ -20,20 +21,26 @@ def one_block_task(ledge: bool = False) -> Task:
             position=Position(x=0.8, y=-0.35, z=0.84),
         ),
     ]
+    objects = [
+        SceneObject(name="red_block", kind="block", color="red", position=Position(x=0.55, y=-0.4))
+    ]
     if ledge:
+        edge = Position(x=0.6, y=0.77)
         points.append(
             ScenePoint(
-                name="ledge",
-                kind=PointKind.HANDOVER,
-                label="just past the table's edge",
-                position=Position(x=0.6, y=-0.86),
+                name="ledge", kind=PointKind.HANDOVER, label="the table's edge", position=edge
             )
         )
-    block = SceneObject(
-        name="red_block", kind="block", color="red", position=Position(x=0.55, y=-0.4)
-    )
+        objects += [
+            SceneObject(name="blue_block", kind="block", color="blue", position=edge),
+            SceneObject(
+                name="green_block", kind="block", color="green", position=Position(x=0.55, y=0.4)
+            ),
+        ]
     scene = Scene(
-        objects=(block,), points=tuple(points), human=Human(position=Position(x=1.25, y=-0.4))
+        objects=tuple(objects),
+        points=tuple(points),
+        human=Human(position=Position(x=1.25, y=-0.4)),
     )
     return Task(
         family="stackblock-1",
@@ -46,24 +53,13 @@ def one_block_task(ledge: bool = False) -> Task:
     )
 
 
-def carry_plan(to: str = "tray") -> ParallelPlan:
-    """Grasp the block with the right hand, carry it to `to` and let go."""
-    hand = ("right",)
+def carry_plan(to: str = "tray", hand: str = "right", block: str = "red_block") -> ParallelPlan:
+    """Grasp the block with the hand, carry it to `to` and let go."""
+    hands, area = (hand,), f"{hand}_area"
+    spot = f"{block}_spot"
     steps = (
-        (
-            PlanAction(
-                action="grasp",
-                args=("right", "red_block", "red_block_spot", "right_area"),
-                hands=hand,
-            ),
-        ),
-        (
-            PlanAction(
-                action="move_to",
-                args=("right", "red_block", "red_block_spot", "right_area", to, "right_area"),
-                hands=hand,
-            ),
-        ),
-        (PlanAction(action="release", args=("right", "red_block", to, "right_area"), hands=hand),),
+        (PlanAction(action="grasp", args=(hand, block, spot, area), hands=hands),),
+        (PlanAction(action="move_to", args=(hand, block, spot, area, to, area), hands=hands),),
+        (PlanAction(action="release", args=(hand, block, to, area), hands=hands),),
     )
     return ParallelPlan(makespan=3, steps=steps, order=((0, 1), (1, 2)))
