@@ -27,7 +27,7 @@ from pydantic import BaseModel
 from llmmap.errors import LlmmapError
 from llmmap.pipeline import plan_task
 from llmmap.simulate import simulator
-from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.registry import PAPER_FAMILIES, generate
 
 
 class Run(BaseModel):
@@ -131,7 +131,7 @@ def gaps(runs: list[Run]) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--families", default=",".join(FAMILIES))
+    parser.add_argument("--families", default=",".join(PAPER_FAMILIES))
     parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 (default 20)")
     parser.add_argument("--planner", default="optimal")
     parser.add_argument("--parallel", choices=("safe", "free"), default=None)

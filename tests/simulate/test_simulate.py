@@ -138,3 +138,18 @@ def test_a_missing_simulator_exits_6_with_the_pip_command(files, capsys, monkeyp
     )
     assert main(["simulate", task_file, plan_file, "--no-render"]) == 6
     assert "pip install 'llmmap[sim]'" in _one_error_line(capsys)
+
+
+def test_a_task_of_your_own_is_refused_in_one_line(files, capsys):
+    from llmmap.tasks.model import CUSTOM_FAMILY, Task
+
+    known = one_block_task()
+    custom = Task(
+        family=CUSTOM_FAMILY,
+        scene=known.scene,
+        instruction=known.instruction,
+        goal_pddl=known.goal_pddl,
+    )
+    task_file, plan_file = files(custom, carry_plan())
+    assert main(["simulate", task_file, plan_file, "--no-render"]) == 2
+    assert "custom task" in _one_error_line(capsys)
