@@ -18,6 +18,7 @@ from llmmap.problem.reader import words as W
 from llmmap.problem.reader.references import Item, Ref, RefKind, SceneWords
 from llmmap.problem.reader.segments import cannot_read, verbs_of
 from llmmap.problem.reader.towers import TOWER_WORDS
+from llmmap.scene.model import PointKind
 
 
 @dataclass
@@ -29,6 +30,7 @@ class Roles:
     water_in: list[Ref] = field(default_factory=list)  # 'the water in the blue cup'
     hands: tuple[str, ...] | None = None
     recipient: bool = False
+    handed_to: bool = False  # the person came after 'to': "lift it up to the user"
     back: bool = False
     unplaced: list[str] = field(default_factory=list)
 
@@ -102,6 +104,7 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
         roles.hands = ref.names
     elif ref.kind is RefKind.PERSON:
         roles.recipient |= prep in (None, "to", "for", "towards", "toward", "with")
+        roles.handed_to |= prep in ("to", "towards", "toward")
     elif (
         previous is not None
         and previous.kind is RefKind.WATER
@@ -154,6 +157,8 @@ def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
         return []
     if verb in W.POUR_VERBS | W.FILL_VERBS or (_waters(roles.themes) and not roles.recipient):
         return _pour(roles, sw, fills=verb in W.FILL_VERBS)
+    if roles.recipient and verb not in W.SERVE_VERBS and _held_for_person(clause, roles, sw, verb):
+        return _lift(roles, verb)
     if verb in W.SERVE_VERBS or roles.recipient:
         return _serve(roles, sw, verb)
     if verb in W.PUSH_VERBS:
@@ -222,6 +227,17 @@ def _serve(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     if not served:
         raise TranslationError("could not tell what to hand to the person")
     return [*out, *(G.Serve(n) for n in served)]
+
+
+def _held_for_person(clause: Sequence[Item], roles: Roles, sw: SceneWords, verb: str) -> bool:
+    """'Hold the cup for me' is a lift ('hold it out for me' offers it); 'grab the cup for me'
+    hands it over, but where the scene has no serve point to hand it over at, the thing is
+    grasped and held."""
+    if roles.destinations or roles.handed_to or _waters(roles.themes) or "out" in clause:
+        return False
+    if verb in W.HOLD_VERBS:
+        return True
+    return verb in W.GRASP_VERBS and not sw.scene.points_of(PointKind.SERVE)
 
 
 def _only_empty_cup(sw: SceneWords) -> list[str]:

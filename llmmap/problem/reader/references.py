@@ -192,14 +192,42 @@ def _hands(words: Sequence[str], i: int) -> Match:
         return None
     if _at(words, j + 2) == "side":  # "the left hand side" is an area
         return None
+    if singular(_at(words, j + 2), W.THING_NOUNS | W.GENERIC_NOUNS | {"one"}):
+        return None  # "the right-hand cup" is the cup on the right
     return Ref(RefKind.HANDS, hands, tuple(words[i : j + 2])), j + 2
 
 
 def _person(words: Sequence[str], i: int) -> Match:
     j = _skip(words, i, W.DETERMINERS)
-    if _at(words, j) in W.PERSON_WORDS:
-        return Ref(RefKind.PERSON, (), tuple(words[i : j + 1])), j + 1
-    return None
+    if singular(_at(words, j), W.PERSON_WORDS) is None and _at(words, j) != "people":
+        return None
+    end = _where_person_is(words, j + 1)
+    return Ref(RefKind.PERSON, (), tuple(words[i:end])), end
+
+
+_PERSON_PLACES = (
+    ("in", "front", "of"),
+    ("on", "the", "other", "side", "of"),
+    ("across", "from"),
+    ("across",),
+    ("opposite",),
+    ("at",),
+    ("by",),
+)
+_PERSON_POSES = W.word_set("sitting seated standing waiting who that is s")
+
+
+def _where_person_is(words: Sequence[str], k: int) -> int:
+    """'the guy sitting at the table', 'the lady in front of the robot': all one person."""
+    j = _skip(words, k, _PERSON_POSES)
+    for place in _PERSON_PLACES:
+        if tuple(words[j : j + len(place)]) == place:
+            m = _skip(words, j + len(place), W.word_set("the us me you"))
+            if _at(words, m) in ("table", "robot"):
+                return m + 1
+            if m > j + len(place) and words[m - 1] in ("us", "me", "you"):
+                return m
+    return k
 
 
 _HOME_NOUNS = W.word_set("spot place position location start")
@@ -347,6 +375,8 @@ class _Phrase:
     other: bool = False
     plural: bool = False
     head: str = ""
+    water: bool | None = None  # "the full cup", "the cup with water", "the empty one"
+    size: str | None = None  # "big" or "small": the scene says only which things are bulky
 
 
 def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
@@ -361,7 +391,7 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
     j = _modifiers(words, j, sw, ph)
     word = _at(words, j)
     noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
-    if noun is None and word in ("one", "ones") and (ph.colour or ph.other):
+    if noun is None and word in ("one", "ones") and _one_is_said(words, j + 1, ph):
         noun = "one"
     compound = singular(_at(words, j + 1), sw.all_nouns)
     if noun is not None and noun != "one" and compound is not None:
@@ -391,6 +421,13 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
     return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1), end
 
 
+def _one_is_said(words: Sequence[str], after: int, ph: _Phrase) -> bool:
+    """'the blue one', 'the empty one', 'the one in the middle', 'the one with water'."""
+    if ph.colour or ph.other or ph.side or ph.water is not None or ph.size:
+        return True
+    return _area_after(words, after) is not None or _water_after(words, after) is not None
+
+
 def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int:
     while j < len(words):
         w = words[j]
@@ -398,14 +435,36 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
             ph.colour = w
         elif w in ("other", "another"):
             ph.other = True
-        elif w in ("left", "right", "middle") and sw.is_object_noun(_at(words, j + 1)):
+        elif w in ("left", "right", "middle") and _names_thing(words, j + 1, sw):
             ph.side = W.AREA_WORDS[w]
+            j += 1 if _at(words, j + 1) in ("hand", "most") else 0  # "the right-hand cup"
+        elif w in _SIDE_MOST:
+            ph.side = _SIDE_MOST[w]
+        elif w in _WATER_ADJECTIVES:
+            ph.water = _WATER_ADJECTIVES[w]
+        elif w in _SIZES:
+            ph.size = _SIZES[w]
         elif w in W.NUMBER_WORDS - {"one"}:
             ph.plural = True
         elif w not in W.MODIFIERS or w in ("of", "water"):
             break
         j += 1
     return j
+
+
+_SIDE_MOST = {"leftmost": "left_area", "rightmost": "right_area", "central": "overlap_area"}
+_WATER_ADJECTIVES = {"full": True, "filled": True, "wet": True, "empty": False, "dry": False}
+_SIZES = {
+    **dict.fromkeys(("big", "large", "huge", "bigger", "larger", "biggest", "largest"), "big"),
+    **dict.fromkeys(("small", "little", "tiny", "smaller", "smallest"), "small"),
+}
+
+
+def _names_thing(words: Sequence[str], j: int, sw: SceneWords) -> bool:
+    """Whether a thing's noun follows: 'cup', 'one', 'hand cup' (right-hand), 'most block'."""
+    if _at(words, j) in ("hand", "most"):
+        j += 1
+    return sw.is_object_noun(_at(words, j)) or _at(words, j) == "one"
 
 
 def _first_content(words: Sequence[str], i: int, j: int) -> int:
@@ -416,23 +475,15 @@ def _first_content(words: Sequence[str], i: int, j: int) -> int:
 def _candidates(
     words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, mentioned: list[str]
 ) -> tuple[tuple[str, ...], int]:
-    """The objects the phrase fits, narrowed by an area after it when it fits several."""
+    """The objects the phrase fits, narrowed by water or an area said after it when it fits
+    several, then by size."""
     text = " ".join(words[_first_content(words, ph.start, end) : end])
-    objects = list(sw.scene.objects)
-    if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
-        objects = [o for o in objects if ph.head in sw.nouns[o.name]]
-    if ph.head == "one" and ph.other and mentioned:
-        objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind]
-    if ph.colour:
-        coloured = [o for o in objects if o.color == ph.colour]
-        if not coloured:
-            raise _missing(text, ph.head or ph.colour, sw)
-        objects = coloured
-    if ph.other:
-        objects = [o for o in objects if o.name not in mentioned] or objects
-    if ph.side:
-        objects = [o for o in objects if sw.area[o.name] == ph.side]
-    names = tuple(o.name for o in objects)
+    names = tuple(o.name for o in _fitting(sw, ph, text, mentioned))
+    water = _water_after(words, end) if len(names) > 1 and not _fills(words, ph.start) else None
+    if water is not None:
+        wet, end = water
+        names = tuple(n for n in names if _is_wet(sw.obj(n), wet))
+        text = " ".join(words[_first_content(words, ph.start, end) : end])
     qualified = _area_after(words, end) if len(names) > 1 else None
     if qualified and ph.plural and _at(words, qualified[1]) not in W.DESTINATION_PREPS:
         qualified = None  # "put the cups on the left": where to, unless a place follows
@@ -442,11 +493,80 @@ def _candidates(
         text = " ".join(words[_first_content(words, ph.start, end) : end])
     if not names:
         raise _missing(text, ph.head, sw)
+    if len(names) > 1 and ph.size and not ph.plural:
+        names = _by_size(names, sw, ph.size, text)
     if len(names) > 1 and not ph.plural:
         raise TranslationError(
             f"'{text}' could mean {listing(names, 'or')}; say which (by colour, name or side)"
         )
     return names, end
+
+
+def _fitting(
+    sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]
+) -> list[SceneObject]:
+    """The objects the words before the noun, and the noun, fit."""
+    objects = list(sw.scene.objects)
+    if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
+        objects = [o for o in objects if ph.head in sw.nouns[o.name]]
+    if ph.colour:
+        coloured = [o for o in objects if o.color == ph.colour]
+        if not coloured:
+            raise _missing(text, ph.head or ph.colour, sw)
+        objects = coloured
+    if ph.other:
+        objects = [o for o in objects if o.name not in mentioned] or objects
+    if ph.side:
+        objects = [o for o in objects if sw.area[o.name] == ph.side]
+    if ph.water is not None:
+        objects = [o for o in objects if _is_wet(o, ph.water)]
+    if ph.head == "one" and mentioned:  # "the blue one": of the kind just named, if any
+        objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind] or objects
+    return objects
+
+
+def _is_wet(o: SceneObject, wet: bool) -> bool:
+    """Full: holds water; empty: a container without."""
+    return o.has_water if wet else o.container and not o.has_water
+
+
+def _by_size(names: tuple[str, ...], sw: SceneWords, size: str, text: str) -> tuple[str, ...]:
+    """Big is bulky, small is not: the only size a scene records."""
+    bulky = [n for n in names if sw.obj(n).bulky]
+    chosen = bulky if size == "big" else [n for n in names if n not in bulky]
+    if chosen and len(chosen) < len(names):
+        return tuple(chosen)
+    raise TranslationError(
+        f"'{text}': the scene does not say which of {listing(names)} is {size} (it records only "
+        "which things are bulky); say which by colour, name or side"
+    )
+
+
+_WATER_WORDS_AFTER = W.word_set(
+    "that which is s has have contains containing holding with without no some of full filled "
+    "empty water"
+)
+
+
+def _water_after(words: Sequence[str], end: int) -> tuple[bool, int] | None:
+    """'with water (in it)', 'full of water', 'that has no water', 'which is empty'."""
+    k = end
+    while _at(words, k) in _WATER_WORDS_AFTER:
+        k += 1
+    said = set(words[end:k])
+    if not ("water" in said or said & {"full", "filled", "empty"} and said & {"is", "s"}):
+        return None
+    if words[k : k + 2] == ["in", "it"]:
+        k += 2
+    return not said & {"no", "without", "empty"}, k
+
+
+def _fills(words: Sequence[str], start: int) -> bool:
+    """'fill the cup with water': the water is what is poured, not which cup."""
+    k = start
+    while k > 0 and words[k - 1] not in W.CLAUSE_BREAKS | W.SENTENCE_ENDS:
+        k -= 1
+    return any(w in W.FILL_VERBS for w in words[k:start])
 
 
 def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:

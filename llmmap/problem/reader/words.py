@@ -52,7 +52,7 @@ POINT_KIND_WORDS = {
 }
 PERSON_WORDS = word_set(
     "human person user guest customer someone somebody man woman lady gentleman visitor client "
-    "me us him her"
+    "guy people folks friend sir madam operator owner me us him her"
 )
 WATER_WORDS = word_set("water drink")
 PRONOUNS = {"it": False, "them": True, "they": True}  # word -> plural
@@ -84,6 +84,10 @@ BRING_VERBS = word_set("bring brings bringing fetch carry carries carrying")
 STORE_VERBS = word_set("store stores storing stored stow return returns returning tidy")
 PUSH_VERBS = word_set("push pushes pushing pushed slide slides sliding slid shove nudge drag shift")
 LIFT_VERBS = word_set("lift lifts lifting hold holds holding raise raising grab grasp pick keep")
+# Holding is an end state: "hold the cup for me" says who asks, not who receives.
+HOLD_VERBS = word_set("lift lifts lifting hold holds holding raise raising keep")
+# Grasping for the person hands the thing over: "grab me the cup", "pick up the cup for me".
+GRASP_VERBS = word_set("grab grabs grasp pick picks take takes get gets fetch")
 WANT_VERBS = word_set("want wants like needs need wish")
 STACK_VERBS = word_set("stack stacks stacking pile piling build building make making form create")
 VERBS = (
@@ -119,5 +123,5 @@ FILLER = word_set(
     "please could can would will you i we let lets kindly just now first then up down out "
     "over there here also too so that which as for of s d ll re t ve make sure should must "
     "want wants like okay ok hey robot yes thanks thank the a an ready really carefully gently "
-    "quickly slowly when done all both with by using right in front"
+    "quickly slowly when done all both with by using right in front well"
 )
