@@ -18,7 +18,7 @@ from __future__ import annotations
 from llmmap.errors import TranslationError
 from llmmap.pddl.model import Atom
 from llmmap.problem.reader import goals as G
-from llmmap.problem.reader.clauses import read_clause
+from llmmap.problem.reader.clauses import read_clause, with_places
 from llmmap.problem.reader.references import SceneWords, chunk, resolve_pronouns
 from llmmap.problem.reader.segments import READS, cannot_read, clauses, split_towers
 from llmmap.problem.reader.tokens import words_of
@@ -37,7 +37,7 @@ def translate_goal(scene: Scene, instruction: str) -> tuple[Atom, ...]:
     items = resolve_pronouns(chunk(words, sw), sw)
     towers, rest = split_towers(items, sw)
     requests: list[G.Request] = [G.Tower(p) for t in towers for p in read_piles(t)]
-    for clause in clauses(rest):
+    for clause in with_places(clauses(rest), sw):
         requests += read_clause(clause, sw)
     if not requests:
         unknown = [w for w in words if w.isalpha() and w not in sw.known]

@@ -121,6 +121,38 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
         roles.themes.append(ref)
 
 
+_AGAIN = W.word_set("too also as well again likewise")
+_BARE_PLACES = W.word_set("in into inside on onto there")
+
+
+def with_places(clauses: Sequence[list[Item]], sw: SceneWords) -> list[list[Item]]:
+    """'Put the apple in the bowl, then put the banana in as well': a place word with nothing
+    after it is the place named last."""
+    out: list[list[Item]] = []
+    last: Ref | None = None
+    for clause in clauses:
+        at = _bare_place(clause)
+        if at is not None and last is not None:
+            clause = [
+                *clause[:at],
+                *(["to"] if clause[at - 1] == "there" else []),
+                last,
+                *clause[at:],
+            ]
+        out.append(clause)
+        last = roles_of(clause, sw).destination or last
+    return out
+
+
+def _bare_place(clause: Sequence[Item]) -> int | None:
+    """Where the place goes in a clause that ends on 'in', 'on' or 'there' (and 'too')."""
+    k = len(clause)
+    while k and isinstance(clause[k - 1], str) and clause[k - 1] in _AGAIN:
+        k -= 1
+    end = clause[k - 1] if k else None
+    return k if isinstance(end, str) and end in _BARE_PLACES else None
+
+
 def main_verb(clause: Sequence[Item]) -> str | None:
     """The verb that says the most: serve over pour over push over lift over put."""
     verbs = verbs_of(clause)

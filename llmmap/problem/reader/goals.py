@@ -155,10 +155,12 @@ def _clash(atoms: set[Atom], thing: str, sw: SceneWords) -> bool:
 
 
 def _settled(requests: Sequence[Request]) -> list[Request]:
-    """A served thing is held already ('give the cup to the person, holding it'); what the
-    person wants is served only when nothing else is."""
+    """A served thing is held already ('give the cup to the person, holding it'); a block
+    picked up to be stacked is let go on the pile ('grab the red block and put it on the
+    tray'); what the person wants is served only when nothing else is."""
     served = {r.thing for r in requests if isinstance(r, Serve)}
-    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in served)]
+    piled = {b for r in requests if isinstance(r, Tower) for b in r.pile.blocks}
+    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in served | piled)]
     return [
         Serve(r.thing) if isinstance(r, Wanted) else r
         for r in kept

@@ -502,9 +502,7 @@ def _candidates(
     return names, end
 
 
-def _fitting(
-    sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]
-) -> list[SceneObject]:
+def _fitting(sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]) -> list[SceneObject]:
     """The objects the words before the noun, and the noun, fit."""
     objects = list(sw.scene.objects)
     if ph.head not in {"", "one"} | W.GENERIC_NOUNS:

@@ -219,6 +219,12 @@ def symbols(items: Sequence[Item]) -> list[Tok]:
             out.append(Tok(Sym.BLOCK, item.names[0]))
             i += 1
             continue
+        if _is_moved_pronoun(items, i):  # "take the red block and put it on the tray"
+            assert isinstance(item, Ref)
+            for k, name in enumerate(item.names):
+                out += [Tok(Sym.AND, "and")] * (k > 0) + [Tok(Sym.BLOCK, name)]
+            i += 1
+            continue
         if isinstance(item, Ref) and item.kind is RefKind.POINT:
             while out and out[-1].text in _POINT_PREPS:
                 out.pop()  # "on the tray" says where, not what lies under what
@@ -245,6 +251,22 @@ def _is_block(item: Item) -> bool:
         and item.kind is RefKind.OBJECT
         and len(item.names) == 1
         and not item.pronoun
+    )
+
+
+_RELATION_WORDS = word_set(
+    "on onto of over above atop upon under below beneath underneath to beside besides with"
+)
+
+
+def _is_moved_pronoun(items: Sequence[Item], i: int) -> bool:
+    """'it' or 'them' as what is moved; after 'on', 'on top of', 'next to' it is a relation."""
+    item = items[i]
+    return (
+        isinstance(item, Ref)
+        and item.kind is RefKind.OBJECT
+        and item.pronoun
+        and not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS)
     )
 
 
