@@ -135,13 +135,39 @@ def singular(word: str, nouns: frozenset[str]) -> str | None:
 # ---- the chunker ------------------------------------------------------------------------
 
 
+@dataclass
+class Named:
+    """The objects named so far, in order, and in groups said together ('X and Y')."""
+
+    names: list[str]
+    groups: list[list[str]]
+
+    def add(self, names: Sequence[str], joined: bool) -> None:
+        self.names += names
+        if joined and self.groups:
+            self.groups[-1] += names
+        else:
+            self.groups.append(list(names))
+
+    def other_of_group(self) -> str | None:
+        """'Put X and Y on the tray, then black on X and blue on the other one': of the last
+        group of several before the one being said, the one not named since."""
+        for k in range(len(self.groups) - 2, -1, -1):
+            if len(self.groups[k]) > 1:
+                since = {n for g in self.groups[k + 1 :] for n in g}
+                left = [n for n in self.groups[k] if n not in since]
+                return left[0] if len(left) == 1 else None
+        return None
+
+
 def chunk(words: Sequence[str], sw: SceneWords) -> list[Item]:
     """Replace every phrase that names something by its Ref; other words stay words."""
     items: list[Item] = []
-    mentioned: list[str] = []
+    named = Named([], [])
+    last_object = -1
     i = 0
     while i < len(words):
-        found = _match(words, i, sw, mentioned)
+        found = _match(words, i, sw, named)
         if found is None:
             _refuse_unknown_adjective(words, i, sw)
             items.append(words[i])
@@ -150,19 +176,21 @@ def chunk(words: Sequence[str], sw: SceneWords) -> list[Item]:
         ref, i = found
         items.append(ref)
         if ref.kind is RefKind.OBJECT:
-            mentioned += ref.names
+            between = items[last_object + 1 : -1]
+            named.add(ref.names, bool(between) and set(between) <= {",", "and", "or"})
+            last_object = len(items) - 1
     return items
 
 
 Match = tuple[Ref, int] | None
 
 
-def _match(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+def _match(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
     for matcher in (_hands, _person, _home, _water, _pronoun):
         found = matcher(words, i)
         if found:
             return found
-    found = _object(words, i, sw, mentioned)
+    found = _object(words, i, sw, named)
     if found:
         return found
     point, area = _point(words, i, sw), _area(words, i)
@@ -379,7 +407,7 @@ class _Phrase:
     size: str | None = None  # "big" or "small": the scene says only which things are bulky
 
 
-def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
     """[determiners] [colour, 'other', side, size words] noun | name | a bare colour."""
     if words[i] in sw.names and words[i] not in sw.point_phrases:
         return Ref(RefKind.OBJECT, (words[i],), (words[i],)), i + 1
@@ -413,7 +441,7 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
         ph.plural |= word != noun and word != "one" or noun in W.MASS_NOUNS
     ph.head = noun
     try:
-        names, end = _candidates(words, end, sw, ph, mentioned)
+        names, end = _candidates(words, end, sw, ph, named)
     except TranslationError:
         if noun == "one" and ph.other and not ph.colour:
             return None  # "another one" may start another pile, not name a thing
@@ -473,12 +501,12 @@ def _first_content(words: Sequence[str], i: int, j: int) -> int:
 
 
 def _candidates(
-    words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, mentioned: list[str]
+    words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, named: Named
 ) -> tuple[tuple[str, ...], int]:
     """The objects the phrase fits, narrowed by water or an area said after it when it fits
     several, then by size."""
     text = " ".join(words[_first_content(words, ph.start, end) : end])
-    names = tuple(o.name for o in _fitting(sw, ph, text, mentioned))
+    names = tuple(o.name for o in _fitting(sw, ph, text, named))
     water = _water_after(words, end) if len(names) > 1 and not _fills(words, ph.start) else None
     if water is not None:
         wet, end = water
@@ -502,7 +530,8 @@ def _candidates(
     return names, end
 
 
-def _fitting(sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]) -> list[SceneObject]:
+def _fitting(sw: SceneWords, ph: _Phrase, text: str, named: Named) -> list[SceneObject]:
+    mentioned = named.names
     """The objects the words before the noun, and the noun, fit."""
     objects = list(sw.scene.objects)
     if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
@@ -513,7 +542,7 @@ def _fitting(sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]) -> li
             raise _missing(text, ph.head or ph.colour, sw)
         objects = coloured
     if ph.other:
-        objects = [o for o in objects if o.name not in mentioned] or objects
+        objects = _other(objects, named)
     if ph.side:
         objects = [o for o in objects if sw.area[o.name] == ph.side]
     if ph.water is not None:
@@ -521,6 +550,15 @@ def _fitting(sw: SceneWords, ph: _Phrase, text: str, mentioned: list[str]) -> li
     if ph.head == "one" and mentioned:  # "the blue one": of the kind just named, if any
         objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind] or objects
     return objects
+
+
+def _other(objects: list[SceneObject], named: Named) -> list[SceneObject]:
+    """'The other cup': the one not named yet, or the one of a pair not named since."""
+    unnamed = [o for o in objects if o.name not in named.names]
+    if len(unnamed) == 1 or not named.groups:
+        return unnamed or objects
+    rest = named.other_of_group()
+    return [o for o in objects if o.name == rest] or unnamed or objects
 
 
 def _is_wet(o: SceneObject, wet: bool) -> bool:

@@ -39,6 +39,7 @@ class Sym(Enum):
     TOP_DOWN = "top_down"
     POINT = "point"  # "on the tray": where the pile stands
     ALONE = "alone"  # "on its own": a pile of one
+    APART = "apart"  # "next to them": the block starts a pile of its own beside the others
     WORD = "word"
 
 
@@ -57,9 +58,16 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         *(f"{a} {p}" for a in _PILE_OPENERS for p in _PILES),
         *(f"{p} {n}" for p in _PILES for n in ("one", "two", "1", "2")),
         *_alts(
-            "another one | the other one | the other is | another of | another with | another is | "
-            "next to it | next to that | beside it | beside that"
+            "another one | the other one | the other is | another of | another with | another is"
         ),
+    ),
+    Sym.APART: tuple(
+        f"{p} {r}"
+        for p in _alts("next to | beside | besides | alongside | by the side of")
+        for r in _alts(
+            "it | that | this | them | those | the pile | the tower | the stack | the others | "
+            "the other blocks | the first pile | the first one | the first tower | the first stack"
+        )
     ),
     Sym.SOFT: (";", ".", "!", "?"),
     Sym.COMMA: (",", ":"),
@@ -128,6 +136,8 @@ class Mention:
     on_prev: bool = False
     point: str | None = None  # "X on the tray"
     alone: bool = False
+    apart: bool = False  # starts a pile beside the others ("put pink next to them")
+    own: bool = False  # put on the point itself, side by side ("put X and Y on the tray")
     marks: set[Sym] = field(default_factory=set)
 
 
@@ -176,6 +186,7 @@ _ORDER_SYMS = {
     Sym.TOP_DOWN,
     Sym.HARD,
     Sym.ALONE,
+    Sym.APART,
 }
 _BUILD_WORDS = set(W.STACK_VERBS) | {"pile", "piles", "tower", "towers", "stack", "stacks"}
 
@@ -307,11 +318,27 @@ def _mentions(toks: Sequence[Tok]) -> list[Mention]:
     for i, tok in enumerate(toks):
         if tok.sym is Sym.POINT:
             j = i - 1
-            while j >= 0 and (toks[j].sym is Sym.NOUN or toks[j].text in _POINT_GLUE):
+            while j >= 0 and (toks[j].sym in (Sym.NOUN, Sym.APART) or toks[j].text in _POINT_GLUE):
                 j -= 1
             if j in by_at:
                 by_at[j].point = tok.text
+                _side_by_side(toks, j, by_at)
     return mentions
+
+
+_PUT_WORDS = word_set("put place set lay leave drop move bring")
+
+
+def _side_by_side(toks: Sequence[Tok], j: int, by_at: dict[int, Mention]) -> None:
+    """'Put the yellow and orange blocks on the tray': each stands on the point itself, when
+    a plain put (not a stack) names them joined by 'and' or commas only."""
+    run = [j]
+    while run[0] >= 2 and toks[run[0] - 1].sym in (Sym.AND, Sym.COMMA) and run[0] - 2 in by_at:
+        run.insert(0, run[0] - 2)
+    if len(run) < 2 or toks[run[0] - 1].text not in _PUT_WORDS:
+        return
+    for k in run:
+        by_at[k].point, by_at[k].own = by_at[j].point, True
 
 
 def _attach(
@@ -319,14 +346,18 @@ def _attach(
 ) -> None:
     """Give each marker of a clause to the block before it there, else to the next block."""
     for i in clause:
-        if toks[i].sym not in (Sym.ON_PREV, Sym.BOTTOM, Sym.TOP, Sym.ALONE):
+        if toks[i].sym not in (Sym.ON_PREV, Sym.BOTTOM, Sym.TOP, Sym.ALONE, Sym.APART):
             continue
         before = [by_at[j] for j in clause if j < i and j in by_at]
         after = [m for m in mentions if m.at > i]
+        if toks[i].sym is Sym.APART:  # the pile beside starts with its clause's first block
+            before = before[:1]
         owner = before[-1] if before else (after[0] if after else None)
         if owner is None:
             continue
-        if toks[i].sym is Sym.ON_PREV:
+        if toks[i].sym is Sym.APART:
+            owner.apart = True
+        elif toks[i].sym is Sym.ON_PREV:
             owner.on_prev = True
         elif toks[i].sym is Sym.ALONE:
             owner.alone = True
@@ -395,6 +426,10 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
             or chains
             or a.alone
             or b.alone
+            or b.apart
+            or b.own
+            or (a.own and rel is None)
+            or _put_on_point(toks, a, b, rel)
             or (Sym.SOFT in gap and not b.on_prev and not _goes_on_top(b))
             or (several and b.point is not None and rel is not Sym.DOWN)
             or (b.point is not None and here is not None and b.point != here)
@@ -403,7 +438,52 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
             groups.append([b])
         else:
             groups[-1].append(b)
-    return groups
+    return _as_many_as_said(toks, groups)
+
+
+def _put_on_point(toks: Sequence[Tok], a: Mention, b: Mention, rel: Sym | None) -> bool:
+    """'..., and put the yellow block on the tray as well': a block a verb of its own puts on
+    the point itself, not on a block, starts a pile."""
+    if b.point is None or rel is Sym.DOWN or b.on_prev or Sym.TOP in b.marks:
+        return False
+    return any(t.text in _PUT_WORDS for t in toks[a.at + 1 : b.at])
+
+
+_COUNTS = {"two": 2, "2": 2, "three": 3, "3": 3, "four": 4, "4": 4, "five": 5, "5": 5}
+
+
+def _as_many_as_said(toks: Sequence[Tok], groups: list[list[Mention]]) -> list[list[Mention]]:
+    """'Two piles: brown with blue on it, and then black, green and yellow': where fewer
+    piles were found than said, split at the strongest breaks that no relation crosses."""
+    said_count = max(
+        (
+            _COUNTS.get(a.text, 0)
+            for a, b in zip(toks, toks[1:], strict=False)
+            if b.text in _PILES_SAID
+        ),
+        default=0,
+    )
+    cuts = []
+    for g, group in enumerate(groups):
+        for k, (a, b) in enumerate(zip(group, group[1:], strict=False)):
+            gap = [t.sym for t in toks[a.at + 1 : b.at]]
+            if b.on_prev or b.marks or {Sym.UP, Sym.DOWN} & set(gap):
+                continue
+            strength = sum(s in (Sym.COMMA, Sym.AND, Sym.THEN) for s in gap)
+            if strength:
+                cuts.append((-strength, g, k + 1))
+    needed = said_count - len(groups)
+    if needed <= 0 or len(cuts) < needed:
+        return groups
+    chosen = sorted(cuts)[:needed]
+    out: list[list[Mention]] = []
+    for g, group in enumerate(groups):
+        at = sorted(k for _, gg, k in chosen if gg == g)
+        out += [group[s:e] for s, e in zip([0, *at], [*at, len(group)], strict=True)]
+    return out
+
+
+_PILES_SAID = word_set("piles towers stacks columns")
 
 
 def _goes_on_top(m: Mention) -> bool:
