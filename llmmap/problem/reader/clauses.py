@@ -62,9 +62,11 @@ class _RoleReader:
         self.last_prep: str | None = None  # the one the thing named before came after
         self.previous: Ref | None = None
         self.after_verb = False
+        self.has = False  # 'has' came after the thing named before: "the cup has water"
 
     def word(self, word: str) -> None:
         self.after_verb |= word == self.verb
+        self.has = word in W.HAVE_WORDS or (self.has and word in ("got", "some"))
         if word in W.VERBS:
             self.prep = None  # "you to fill the cup": the cup comes after the verb
         elif word in W.BACK_WORDS:
@@ -85,7 +87,11 @@ class _RoleReader:
     def ref(self, ref: Ref, follows_previous: bool) -> None:
         if ref.kind is RefKind.PERSON and not self.after_verb:
             self.prep = "subject"  # "the person wants ...": who asks, not who receives
-        if ref.kind is RefKind.WATER and self.previous is not None and follows_previous:
+        if (
+            ref.kind is RefKind.WATER
+            and self.previous is not None
+            and (follows_previous or self.has)
+        ):
             _unassign(self.roles, self.previous)  # "the blue cup's water": the cup holds it
             self.roles.water_in.append(self.previous)
         _assign(self.roles, ref, self.prep, self.previous)

@@ -554,11 +554,9 @@ def _fitting(sw: SceneWords, ph: _Phrase, text: str, named: Named) -> list[Scene
 
 def _other(objects: list[SceneObject], named: Named) -> list[SceneObject]:
     """'The other cup': the one not named yet, or the one of a pair not named since."""
-    unnamed = [o for o in objects if o.name not in named.names]
-    if len(unnamed) == 1 or not named.groups:
-        return unnamed or objects
     rest = named.other_of_group()
-    return [o for o in objects if o.name == rest] or unnamed or objects
+    paired = [o for o in objects if o.name == rest]
+    return paired or [o for o in objects if o.name not in named.names] or objects
 
 
 def _is_wet(o: SceneObject, wet: bool) -> bool:
@@ -599,10 +597,8 @@ def _water_after(words: Sequence[str], end: int) -> tuple[bool, int] | None:
 
 def _fills(words: Sequence[str], start: int) -> bool:
     """'fill the cup with water': the water is what is poured, not which cup."""
-    k = start
-    while k > 0 and words[k - 1] not in W.CLAUSE_BREAKS | W.SENTENCE_ENDS:
-        k -= 1
-    return any(w in W.FILL_VERBS for w in words[k:start])
+    k = start - 1 if _at(words, start - 1) == "up" else start
+    return k > 0 and words[k - 1] in W.FILL_VERBS
 
 
 def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:

@@ -134,7 +134,13 @@ def _clause_kind(clause: Sequence[Item], sw: SceneWords, blocks_named: int) -> s
                 return "other"
         elif item.kind is RefKind.AREA:
             # "white in the middle" of a pile of three, not the middle of the table
-            pile_middle = item.words == ("the", "middle") and clause[i - 1 : i] == ["in"]
+            pile_middle = (
+                item.words == ("the", "middle")
+                and clause[i - 1 : i] == ["in"]
+                and i > 1
+                and _block_ref(clause[i - 2], sw)
+                and not clause[i - 2].pronoun
+            )
             if not (pile_middle and blocks_named >= 3):
                 return "other"
         elif item.kind is not RefKind.PERSON:

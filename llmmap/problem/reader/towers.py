@@ -148,6 +148,8 @@ def said(name: str) -> str:
 def read_piles(items: Sequence[Item]) -> list[Pile]:
     """Return the piles a tower description asks for, each bottom first."""
     toks = symbols(items)
+    if not _builds(toks):  # "put the two blocks in the middle on the tray": each of them
+        toks = symbols(items, each=True)
     mentions = _mentions(toks)
     if not mentions:
         if any(isinstance(i, Ref) and i.kind is RefKind.OBJECT and i.plural for i in items):
@@ -220,8 +222,9 @@ def _pile_point(group: Sequence[Mention]) -> str | None:
     return next((m.point for m in group if m.point), None)
 
 
-def symbols(items: Sequence[Item]) -> list[Tok]:
-    """Blocks and points are one symbol each; words are read through the phrase table."""
+def symbols(items: Sequence[Item], each: bool = False) -> list[Tok]:
+    """Blocks and points are one symbol each; words are read through the phrase table. With
+    `each`, a phrase naming several blocks ("the two blocks") is each of them."""
     out: list[Tok] = []
     i = 0
     while i < len(items):
@@ -230,7 +233,8 @@ def symbols(items: Sequence[Item]) -> list[Tok]:
             out.append(Tok(Sym.BLOCK, item.names[0]))
             i += 1
             continue
-        if _is_moved_pronoun(items, i):  # "take the red block and put it on the tray"
+        if _is_moved_pronoun(items, i) or (each and _is_blocks(item)):
+            # "take the red block and put it on the tray"
             assert isinstance(item, Ref)
             for k, name in enumerate(item.names):
                 out += [Tok(Sym.AND, "and")] * (k > 0) + [Tok(Sym.BLOCK, name)]
@@ -268,6 +272,10 @@ def _is_block(item: Item) -> bool:
 _RELATION_WORDS = word_set(
     "on onto of over above atop upon under below beneath underneath to beside besides with"
 )
+
+
+def _is_blocks(item: Item) -> bool:
+    return isinstance(item, Ref) and item.kind is RefKind.OBJECT and len(item.names) > 1
 
 
 def _is_moved_pronoun(items: Sequence[Item], i: int) -> bool:

@@ -77,18 +77,20 @@ SERVE_VERBS = word_set(
 MOVE_VERBS = word_set(
     "put puts putting place places placing set sets setting lay laying leave leaving drop "
     "dropping move moves moving bring brings bringing take takes taking carry carries carrying "
-    "get fetch transfer transferring go goes going is are be sits sit stands stand ends end rest "
+    "get fetch transfer transferring shift go goes going is are be sits sit stands stand ends end rest "
     "rests position load loading deposit stay stays lies lie belong belongs add"
 )
 BRING_VERBS = word_set("bring brings bringing fetch carry carries carrying")
 STORE_VERBS = word_set("store stores storing stored stow return returns returning tidy")
-PUSH_VERBS = word_set("push pushes pushing pushed slide slides sliding slid shove nudge drag shift")
+PUSH_VERBS = word_set("push pushes pushing pushed slide slides sliding slid shove nudge drag")
 LIFT_VERBS = word_set("lift lifts lifting hold holds holding raise raising grab grasp pick keep")
 # Holding is an end state: "hold the cup for me" says who asks, not who receives.
 HOLD_VERBS = word_set("lift lifts lifting hold holds holding raise raising keep")
 # Grasping for the person hands the thing over: "grab me the cup", "pick up the cup for me".
 GRASP_VERBS = word_set("grab grabs grasp pick picks take takes get gets fetch")
-WANT_VERBS = word_set("want wants like needs need wish")
+WANT_VERBS = word_set("want wants like needs need wish has have contains")
+# "the yellow cup has water (in it)": the water is in the thing named before
+HAVE_WORDS = word_set("has have contains containing")
 STACK_VERBS = word_set("stack stacks stacking pile piling build building make making form create")
 VERBS = (
     POUR_VERBS
@@ -116,7 +118,9 @@ SOURCE_PREPS = word_set("from off out")
 WITH_PREPS = word_set("with using")
 ROLE_PREPS = DESTINATION_PREPS | SOURCE_PREPS | WITH_PREPS | word_set("for of front")
 BACK_WORDS = word_set("back away")
-CLAUSE_BREAKS = word_set(", : and then after afterwards before once while next finally also plus")
+CLAUSE_BREAKS = word_set(
+    ", : and then after afterwards before once while next finally also plus followed"
+)
 SENTENCE_ENDS = word_set(". ; ! ?")
 PILE_NOUNS = word_set("pile piles tower towers stack stacks column columns")
 FILLER = word_set(
