@@ -77,8 +77,8 @@ SERVE_VERBS = word_set(
 MOVE_VERBS = word_set(
     "put puts putting place places placing set sets setting lay laying leave leaving drop "
     "dropping move moves moving bring brings bringing take takes taking carry carries carrying "
-    "get fetch transfer transferring shift go goes going is are be sits sit stands stand ends end rest "
-    "rests position load loading deposit stay stays lies lie belong belongs add"
+    "get fetch transfer transferring shift go goes going is are be sits sit stands stand ends end "
+    "rest rests position load loading deposit stay stays lies lie belong belongs add"
 )
 BRING_VERBS = word_set("bring brings bringing fetch carry carries carrying")
 STORE_VERBS = word_set("store stores storing stored stow return returns returning tidy")
