@@ -31,6 +31,7 @@ class Roles:
     hands: tuple[str, ...] | None = None
     recipient: bool = False
     handed_to: bool = False  # the person came after 'to': "lift it up to the user"
+    for_person: bool = False  # "for me": who asks, unless nothing else says where
     back: bool = False
     unplaced: list[str] = field(default_factory=list)
 
@@ -111,6 +112,7 @@ def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> N
     elif ref.kind is RefKind.PERSON:
         roles.recipient |= prep in (None, "to", "for", "towards", "toward", "with")
         roles.handed_to |= prep in ("to", "towards", "toward")
+        roles.for_person |= prep == "for"
     elif (
         previous is not None
         and previous.kind is RefKind.WATER
@@ -189,6 +191,8 @@ def _waters(refs: Sequence[Ref]) -> list[Ref]:
 def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
     roles = roles_of(clause, sw)
     verb = main_verb(clause)
+    if roles.for_person and not roles.handed_to and roles.destinations:
+        roles.recipient = False  # "put the apple in the bowl for me": put, politely
     if verb is None:
         if roles.unplaced:
             raise cannot_read(roles.unplaced)

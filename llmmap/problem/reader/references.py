@@ -216,6 +216,8 @@ def _hands(words: Sequence[str], i: int) -> Match:
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
     noun = _at(words, j + 1)
+    if hands and words[j - 1 : j] == ["your"] and not noun.isalpha():
+        return Ref(RefKind.HANDS, hands, tuple(words[i : j + 1])), j + 1  # "in your right"
     if hands is None or noun not in ("hand", "hands", "arm", "arms", "handed"):
         return None
     if _at(words, j + 2) == "side":  # "the left hand side" is an area
@@ -414,10 +416,12 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match
     ph = _Phrase(start=i)
     j = i
     while _at(words, j) in W.DETERMINERS:
-        ph.plural |= words[j] in ("both", "all", "these", "those", "their")
+        ph.plural |= words[j] in ("both", "all", "these", "those", "their", "every", "each")
         j += 1
     j = _modifiers(words, j, sw, ph)
     word = _at(words, j)
+    if word in _REST and j > i:
+        return _rest(words, i, j + 1, sw, named)
     noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
     if noun is None and word in ("one", "ones") and _one_is_said(words, j + 1, ph):
         noun = "one"
@@ -449,6 +453,28 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match
     return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1), end
 
 
+_REST = W.word_set("rest others remainder")
+
+
+def _rest(words: Sequence[str], i: int, end: int, sw: SceneWords, named: Named) -> Match:
+    """'the rest (of the blocks)', 'the others': the things of that kind not named yet."""
+    noun = None
+    if _at(words, end) == "of":
+        k = _skip(words, end + 1, W.DETERMINERS)
+        noun = singular(_at(words, k), sw.all_nouns | W.GENERIC_NOUNS)
+        end = k + 1 if noun or _at(words, k) == "them" else end
+    objects = [o for o in sw.scene.objects if o.name not in named.names]
+    if noun and noun not in W.GENERIC_NOUNS:
+        objects = [o for o in objects if noun in sw.nouns[o.name]]
+    elif named.names:
+        objects = [o for o in objects if o.kind == sw.obj(named.names[-1]).kind]
+    text = " ".join(words[i:end])
+    if not objects:
+        raise TranslationError(f"'{text}' names nothing: everything of that kind is named already")
+    names = tuple(o.name for o in objects)
+    return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=True), end
+
+
 def _one_is_said(words: Sequence[str], after: int, ph: _Phrase) -> bool:
     """'the blue one', 'the empty one', 'the one in the middle', 'the one with water'."""
     if ph.colour or ph.other or ph.side or ph.water is not None or ph.size:
@@ -463,6 +489,8 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
             ph.colour = w
         elif w in ("other", "another"):
             ph.other = True
+        elif w in ("remaining", "leftover"):
+            ph.other = ph.plural = True
         elif w in ("left", "right", "middle") and _names_thing(words, j + 1, sw):
             ph.side = W.AREA_WORDS[w]
             j += 1 if _at(words, j + 1) in ("hand", "most") else 0  # "the right-hand cup"
@@ -541,7 +569,9 @@ def _fitting(sw: SceneWords, ph: _Phrase, text: str, named: Named) -> list[Scene
         if not coloured:
             raise _missing(text, ph.head or ph.colour, sw)
         objects = coloured
-    if ph.other:
+    if ph.other and ph.plural:  # "the other blocks", "the remaining cups"
+        objects = [o for o in objects if o.name not in named.names]
+    elif ph.other:
         objects = _other(objects, named)
     if ph.side:
         objects = [o for o in objects if sw.area[o.name] == ph.side]
@@ -645,6 +675,8 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
         if isinstance(item, Ref) and item.kind in (RefKind.PRONOUN, RefKind.HOME, RefKind.WATER):
             # "put the banana in it": it is not the banana, named in the same clause
             earlier = singles[:clause_start] or singles
+            if item.kind is RefKind.PRONOUN and not item.plural:
+                earlier = _foreground(earlier, items)
             item = _resolved(item, earlier, groups)
         if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
             between = out[last_object + 1 :]
@@ -661,6 +693,25 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
             last_object = len(out)
         out.append(item)
     return out
+
+
+_SOURCE_WORDS = W.word_set("from using of")
+
+
+def _foreground(singles: list[Ref], items: Sequence[Item]) -> list[Ref]:
+    """'Fill the yellow cup with the blue cup's water, then hand it over': 'it' is the thing
+    acted on, not one named as the source ('from the blue cup') or the owner of the water."""
+    position = {id(item): k for k, item in enumerate(items)}
+
+    def background(ref: Ref) -> bool:
+        k = position.get(id(ref), -1)
+        before = items[k - 1] if k > 0 else None
+        after = items[k + 1] if 0 <= k < len(items) - 1 else None
+        water_after = isinstance(after, Ref) and after.kind is RefKind.WATER
+        return water_after or (isinstance(before, str) and before in _SOURCE_WORDS)
+
+    kept = [r for r in singles if not background(r)]
+    return kept or singles
 
 
 def _resolved(ref: Ref, singles: list[Ref], groups: list[tuple[str, ...]]) -> Ref:

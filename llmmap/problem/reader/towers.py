@@ -16,7 +16,7 @@ from enum import Enum
 
 from llmmap.errors import TranslationError
 from llmmap.problem.reader import words as W
-from llmmap.problem.reader.references import Item, Ref, RefKind
+from llmmap.problem.reader.references import Item, Ref, RefKind, listing
 from llmmap.problem.reader.words import word_set
 
 
@@ -85,11 +85,16 @@ _PHRASES: dict[Sym, Iterable[str]] = {
             "at the bottom | on the bottom | at the very bottom | as the base | as the bottom | "
             "at the base | as base | as the foundation"
         ),
-        *(f"at the bottom of the {p}" for p in _PILES),
+        *(f"at the bottom of {a} {p}" for a in ("the", "a", "the first", "a new") for p in _PILES),
     ),
     Sym.TOP: (
         *_alts("on top | at the top | on the top | at the very top | as the top"),
-        *(f"{a} the {p}" for a in ("on top of", "at the top of") for p in _PILES),
+        *(
+            f"{a} {d} {p}"
+            for a in ("on top of", "at the top of")
+            for d in ("the", "a")
+            for p in _PILES
+        ),
     ),
     Sym.BOTTOM_UP: _alts(
         "from bottom to top | bottom to top | from the bottom up | from the bottom to the top | "
@@ -151,6 +156,7 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     if not _builds(toks):  # "put the two blocks in the middle on the tray": each of them
         toks = symbols(items, each=True)
     mentions = _mentions(toks)
+    _refuse_unplaced_groups(items, mentions)
     if not mentions:
         if any(isinstance(i, Ref) and i.kind is RefKind.OBJECT and i.plural for i in items):
             raise TranslationError(
@@ -175,6 +181,19 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     if twice:
         raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
+
+
+def _refuse_unplaced_groups(items: Sequence[Item], mentions: Sequence[Mention]) -> None:
+    """'Stack red on the tray and the rest next to it': a group of blocks none of which the
+    description places one by one cannot be left out unsaid."""
+    placed = {m.block for m in mentions}
+    for item in items:
+        if _is_blocks(item) and not item.pronoun and mentions and not placed & set(item.names):
+            assert isinstance(item, Ref)
+            raise TranslationError(
+                f"say how the {listing([said(n) for n in item.names])} stand, e.g. 'the red "
+                "block on the blue block', or 'from bottom to top: red, blue, green'"
+            )
 
 
 _ORDER_SYMS = {
