@@ -112,6 +112,8 @@ def _later_wins(requests: Sequence[Request], sw: SceneWords) -> list[Request]:
     a thing somewhere an earlier one cannot also hold, the later one is meant."""
     kept: list[Request] = []
     for r in requests:
+        if isinstance(r, Lift):  # "grab the cup and hold it with the left hand"
+            kept = [k for k in kept if not (isinstance(k, Lift) and k.thing == r.thing)]
         if isinstance(r, _PLACING):
             new = _placing_atoms(r, sw)
             kept = [

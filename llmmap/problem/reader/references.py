@@ -407,6 +407,7 @@ class _Phrase:
     head: str = ""
     water: bool | None = None  # "the full cup", "the cup with water", "the empty one"
     size: str | None = None  # "big" or "small": the scene says only which things are bulky
+    colour_end: int = 0  # just after the colour word
 
 
 def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
@@ -439,7 +440,7 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match
             or word in W.POINT_KIND_WORDS
         ):
             return None
-        end, noun = j, ""  # a bare colour: "stack red on blue"
+        end, noun = ph.colour_end, ""  # a bare colour: "stack red on blue" ("purple next to")
     else:
         end = j + 1
         ph.plural |= word != noun and word != "one" or noun in W.MASS_NOUNS
@@ -486,7 +487,7 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
     while j < len(words):
         w = words[j]
         if w in sw.colours and ph.colour is None:
-            ph.colour = w
+            ph.colour, ph.colour_end = w, j + 1
         elif w in ("other", "another"):
             ph.other = True
         elif w in ("remaining", "leftover"):
@@ -608,7 +609,7 @@ def _by_size(names: tuple[str, ...], sw: SceneWords, size: str, text: str) -> tu
 
 _WATER_WORDS_AFTER = W.word_set(
     "that which is s has have contains containing holding with without no some of full filled "
-    "empty water"
+    "empty water the"
 )
 
 

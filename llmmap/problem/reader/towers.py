@@ -40,6 +40,7 @@ class Sym(Enum):
     POINT = "point"  # "on the tray": where the pile stands
     ALONE = "alone"  # "on its own": a pile of one
     APART = "apart"  # "next to them": the block starts a pile of its own beside the others
+    PILED = "piled"  # "on top of each other": one pile, in the order named
     WORD = "word"
 
 
@@ -110,6 +111,11 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         "on its own | by itself | alone | separately | in its own pile | as its own pile | "
         "in a pile of its own | on a pile of its own | as a separate pile"
     ),
+    Sym.PILED: _alts(
+        "on top of each other | on top of one another | one on top of the other | on each other | "
+        "one on top of another | one on another | in one pile | in a single pile | in a pile | "
+        "into one pile | into a pile | in one stack | into one stack | in a tower | into a tower"
+    ),
     Sym.NOUN: ("block", "blocks", "cube", "cubes", "brick", "bricks", "one", "ones"),
 }
 _TABLE = {tuple(p.split()): sym for sym, phrases in _PHRASES.items() for p in phrases}
@@ -140,6 +146,7 @@ class Mention:
     block: str
     on_prev: bool = False
     point: str | None = None  # "X on the tray"
+    point_at: int | None = None  # where in the symbols that point was said
     alone: bool = False
     apart: bool = False  # starts a pile beside the others ("put pink next to them")
     own: bool = False  # put on the point itself, side by side ("put X and Y on the tray")
@@ -171,10 +178,15 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         if nowhere:
             raise TranslationError(f"could not tell where to put the {', '.join(nowhere)}")
         return [Pile((m.block,), m.point or shared) for m in mentions]
-    piles = [
-        Pile(tuple(_order(toks, group)), _pile_point(group) or shared)
-        for group in _group(toks, mentions)
-    ]
+    # "Two piles on the tray: ...": a point said of no block in particular is every pile's;
+    # one said of a block ("the purple block on the tray by itself") is its pile's only.
+    attached = {m.point_at for m in mentions}
+    if not any(t.sym is Sym.POINT and i not in attached for i, t in enumerate(toks)):
+        shared = None
+    piles: list[Pile] = []
+    for group in _group(toks, mentions):
+        beside = piles[-1].point if piles and group[0].apart else None  # "next to it"
+        piles.append(Pile(tuple(_order(toks, group)), _pile_point(group) or shared or beside))
     piles = _joined(piles)
     used = [b for pile in piles for b in pile.blocks]
     twice = sorted({said(b) for b in used if used.count(b) > 1})
@@ -208,6 +220,7 @@ _ORDER_SYMS = {
     Sym.HARD,
     Sym.ALONE,
     Sym.APART,
+    Sym.PILED,
 }
 _BUILD_WORDS = set(W.STACK_VERBS) | {"pile", "piles", "tower", "towers", "stack", "stacks"}
 
@@ -348,7 +361,7 @@ def _mentions(toks: Sequence[Tok]) -> list[Mention]:
             while j >= 0 and (toks[j].sym in (Sym.NOUN, Sym.APART) or toks[j].text in _POINT_GLUE):
                 j -= 1
             if j in by_at:
-                by_at[j].point = tok.text
+                by_at[j].point, by_at[j].point_at = tok.text, i
                 _side_by_side(toks, j, by_at)
     return mentions
 
@@ -365,7 +378,7 @@ def _side_by_side(toks: Sequence[Tok], j: int, by_at: dict[int, Mention]) -> Non
     if len(run) < 2 or toks[run[0] - 1].text not in _PUT_WORDS:
         return
     for k in run:
-        by_at[k].point, by_at[k].own = by_at[j].point, True
+        by_at[k].point, by_at[k].point_at, by_at[k].own = by_at[j].point, by_at[j].point_at, True
 
 
 def _attach(
@@ -470,10 +483,12 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
 
 def _put_on_point(toks: Sequence[Tok], a: Mention, b: Mention, rel: Sym | None) -> bool:
     """'..., and put the yellow block on the tray as well': a block a verb of its own puts on
-    the point itself, not on a block, starts a pile."""
+    the point itself, not on a block, starts a pile; so does one the point is said again of
+    ('white on the tray, and green on the tray too')."""
     if b.point is None or rel is Sym.DOWN or b.on_prev or Sym.TOP in b.marks:
         return False
-    return any(t.text in _PUT_WORDS for t in toks[a.at + 1 : b.at])
+    said_again = rel is None and any(t.sym is Sym.POINT for t in toks[: b.at])
+    return said_again or any(t.text in _PUT_WORDS for t in toks[a.at + 1 : b.at])
 
 
 _COUNTS = {"two": 2, "2": 2, "three": 3, "3": 3, "four": 4, "4": 4, "five": 5, "5": 5}
