@@ -6,6 +6,7 @@ Scenes (areas as the recognizer finds them):
 - stackblock-4 2: red and yellow blocks left, pink in the middle, purple right; tray
 - rearrange 0: green block and pink cup left, yellow and blue cups right; cork mat and
   wooden board left, rubber mat and metal plate right
+- stackblock-5 3: white block left, black and pink in the middle, purple and green right; tray
 """
 
 import pytest
@@ -20,6 +21,7 @@ SCENES = {
     "fruit": ("servefruit", 2),
     "blocks": ("stackblock-4", 2),
     "mats": ("rearrange", 0),
+    "five": ("stackblock-5", 3),
 }
 
 
@@ -238,3 +240,181 @@ def test_a_later_place_for_the_same_thing_is_the_one_meant():
 def test_it_is_deterministic():
     text = "put the banana in the bowl, then push it to the middle and serve it"
     assert len({tuple(read("fruit", text)) for _ in range(5)}) == 1
+
+
+# ---- references by property, colloquial people, "for me" ---------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "put the full cup on the brown box",
+            "(object_at_point blue_cup store_point) (is_free blue_cup)",
+        ),
+        ("hand the empty mug to the person", "(object_at_point yellow_cup serve_point)"),
+        ("give the person the cup that has water in it", "(object_at_point blue_cup serve_point)"),
+        ("lift the cup with no water in it", "(lifting yellow_cup right)"),
+        ("pour the full cup into the empty one", "(has_water yellow_cup)"),
+        ("fill the empty cup using the one with water", "(has_water yellow_cup)"),
+        (
+            "put the right-hand cup on the brown box",
+            "(object_at_point yellow_cup store_point) (is_free yellow_cup)",
+        ),
+    ],
+)
+def test_a_thing_is_chosen_by_its_water_or_its_side(text, expected):
+    assert read("water", text) == goal(expected)
+
+
+def test_big_and_small_choose_only_by_what_the_scene_records():
+    assert read("fruit", "lift the big thing") == goal("(lifting bowl left) (lifting bowl right)")
+    with pytest.raises(TranslationError, match="does not say which of blue_cup and yellow_cup is"):
+        read("water", "lift the small cup")
+
+
+@pytest.mark.parametrize(
+    "person",
+    [
+        "the lady",
+        "the guy sitting at the table",
+        "the man in front of the robot",
+        "me",
+        "the customer",
+    ],
+)
+def test_colloquial_words_for_the_person(person):
+    assert read("water", f"pass the yellow cup to {person}") == goal(
+        "(object_at_point yellow_cup serve_point)"
+    )
+
+
+def test_for_me_hands_over_when_grasped_and_is_politeness_otherwise():
+    served = goal("(object_at_point yellow_cup serve_point)")
+    assert read("water", "grab the yellow cup for me") == served
+    assert read("water", "could you get me the yellow mug please") == served
+    # holding is an end state: who asks, not who receives; "hold it out" offers it
+    assert read("water", "hold the yellow cup for me") == goal("(lifting yellow_cup right)")
+    assert read("water", "hold the yellow cup out for me") == served
+    # a scene with no serve point: grasped and held with the hand of its side
+    assert read("blocks", "pick up the purple block for me") == goal("(lifting purple_block right)")
+    # a place named: "for me" only asks politely
+    assert read("fruit", "could you put the apple in the bowl for me?") == goal("(on apple bowl)")
+
+
+# ---- verb sequences, ellipsis, groups ---------------------------------------------------
+
+
+def test_grasp_then_place_is_the_placement_only():
+    assert read("blocks", "take the red block and put it on the purple block") == goal(
+        "(on red_block purple_block) (is_free red_block)"
+    )
+    assert read("blocks", "pick up the red block and place it onto the tray") == goal(
+        "(object_at_point red_block tray) (is_free red_block)"
+    )
+    assert read("blocks", "take the red and yellow blocks and put them on the tray") == goal(
+        "(object_at_point red_block tray) (is_free red_block) "
+        "(object_at_point yellow_block tray) (is_free yellow_block)"
+    )
+    assert read("five", "grab the green block and hold it with the left hand") == goal(
+        "(lifting green_block left)"
+    )
+
+
+def test_a_bare_place_word_is_the_place_named_before():
+    for text in (
+        "put the apple in the bowl, then put the banana in too",
+        "put the banana in the bowl. Then put the apple in there as well",
+        "place the apple into the bowl, followed by the banana",
+    ):
+        assert read("fruit", text) == goal("(on apple bowl) (on banana bowl)"), text
+
+
+def test_every_the_rest_and_the_other_of_a_pair():
+    assert read("blocks", "put every block in the middle") == goal(
+        " ".join(
+            f"(object_at_area {c}_block overlap_area) (is_free {c}_block)"
+            for c in ("red", "yellow", "pink", "purple")
+        )
+    )
+    assert read("blocks", "lift the red block and move the rest to the right") == goal(
+        "(lifting red_block left) (object_at_area yellow_block right_area) (is_free yellow_block) "
+        "(object_at_area pink_block right_area) (is_free pink_block) "
+        "(object_at_area purple_block right_area) (is_free purple_block)"
+    )
+    with pytest.raises(TranslationError, match="say how the yellow block, pink block and purple"):
+        read("blocks", "stack red on the tray and the rest next to it")
+
+
+# ---- several piles on one point ---------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "build red on yellow on the tray, and put pink beside them on the tray",
+            "(object_at_point yellow_block tray) (on red_block yellow_block) (is_free red_block) "
+            "(object_at_point pink_block tray) (is_free pink_block)",
+        ),
+        (
+            "stack red on yellow on the tray. Put the pink block on the tray too",
+            "(object_at_point yellow_block tray) (on red_block yellow_block) (is_free red_block) "
+            "(object_at_point pink_block tray) (is_free pink_block)",
+        ),
+        (
+            "put the red and pink blocks on the tray, then put the yellow block on the red one "
+            "and the purple block on the other one",
+            "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
+            "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)",
+        ),
+        (
+            "two towers on the tray: red at the bottom with yellow on it, and then pink and "
+            "purple from the bottom up",
+            "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
+            "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)",
+        ),
+        (
+            "stack red on yellow on the tray, and another pile with pink on purple next to it",
+            "(object_at_point yellow_block tray) (on red_block yellow_block) (is_free red_block) "
+            "(object_at_point purple_block tray) (on pink_block purple_block) (is_free pink_block)",
+        ),
+        (
+            "put the purple block on the tray by itself and stack the pink block on the red block",
+            "(object_at_point purple_block tray) (is_free purple_block) (on pink_block red_block) "
+            "(is_free pink_block)",
+        ),
+        (
+            "stack the red, yellow and pink blocks on top of each other on the tray, red at the "
+            "bottom",
+            "(object_at_point red_block tray) (on yellow_block red_block) (on pink_block "
+            "yellow_block) (is_free pink_block)",
+        ),
+    ],
+)
+def test_piles_side_by_side_on_one_point(text, expected):
+    assert read("blocks", text) == goal(expected)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "the red block should be on the purple block",
+        "I'd like the red block on top of the purple one",
+        "make sure the red block ends up atop the purple block",
+        "put the purple block under the red block",
+        "the purple block goes underneath the red block",
+        "set the red block down on the purple block",
+    ],
+)
+def test_wishes_passives_and_relations_read_as_on(text):
+    assert read("blocks", text) == goal("(on red_block purple_block) (is_free red_block)")
+
+
+def test_a_cup_that_has_water_is_a_fill():
+    assert read("water", "make sure the yellow cup has water in it") == goal(
+        "(has_water yellow_cup)"
+    )
+    assert read("water", "fill up the yellow cup with the blue cup's water, then hand it over") == (
+        goal("(has_water yellow_cup) (object_at_point yellow_cup serve_point)")
+    )
