@@ -305,20 +305,34 @@ def test_for_me_hands_over_when_grasped_and_is_politeness_otherwise():
 # ---- verb sequences, ellipsis, groups ---------------------------------------------------
 
 
-def test_grasp_then_place_is_the_placement_only():
-    assert read("blocks", "take the red block and put it on the purple block") == goal(
-        "(on red_block purple_block) (is_free red_block)"
-    )
-    assert read("blocks", "pick up the red block and place it onto the tray") == goal(
-        "(object_at_point red_block tray) (is_free red_block)"
-    )
-    assert read("blocks", "take the red and yellow blocks and put them on the tray") == goal(
-        "(object_at_point red_block tray) (is_free red_block) "
-        "(object_at_point yellow_block tray) (is_free yellow_block)"
-    )
-    assert read("five", "grab the green block and hold it with the left hand") == goal(
-        "(lifting green_block left)"
-    )
+@pytest.mark.parametrize(
+    ("scene", "text", "expected"),
+    [
+        (
+            "blocks",
+            "take the red block and put it on the purple block",
+            "(on red_block purple_block) (is_free red_block)",
+        ),
+        (
+            "blocks",
+            "pick up the red block and place it onto the tray",
+            "(object_at_point red_block tray) (is_free red_block)",
+        ),
+        (
+            "blocks",
+            "take the red and yellow blocks and put them on the tray",
+            "(object_at_point red_block tray) (is_free red_block) "
+            "(object_at_point yellow_block tray) (is_free yellow_block)",
+        ),
+        (
+            "five",
+            "grab the green block and hold it with the left hand",
+            "(lifting green_block left)",
+        ),
+    ],
+)
+def test_grasp_then_place_is_the_placement_only(scene, text, expected):
+    assert read(scene, text) == goal(expected)
 
 
 def test_a_bare_place_word_is_the_place_named_before():
