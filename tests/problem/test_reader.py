@@ -432,3 +432,9 @@ def test_a_cup_that_has_water_is_a_fill():
     assert read("water", "fill up the yellow cup with the blue cup's water, then hand it over") == (
         goal("(has_water yellow_cup) (object_at_point yellow_cup serve_point)")
     )
+
+
+def test_a_cup_that_needs_water_is_poured_into():
+    assert read("water", "the yellow cup needs water; pour it from the blue cup") == goal(
+        "(has_water yellow_cup)"
+    )

@@ -67,7 +67,8 @@ class _RoleReader:
 
     def word(self, word: str) -> None:
         self.after_verb |= word == self.verb
-        self.has = word in W.HAVE_WORDS or (self.has and word in ("got", "some"))
+        # "the cup has water", "the yellow cup needs some water"
+        self.has = word in W.HAVE_WORDS or (self.has and word in ("got", "some", "to", "be"))
         if word in W.VERBS:
             self.prep = None  # "you to fill the cup": the cup comes after the verb
         elif word in W.BACK_WORDS:
@@ -91,7 +92,7 @@ class _RoleReader:
         if (
             ref.kind is RefKind.WATER
             and self.previous is not None
-            and (follows_previous or self.has)
+            and (follows_previous or (self.has and self.previous.kind is RefKind.OBJECT))
         ):
             _unassign(self.roles, self.previous)  # "the blue cup's water": the cup holds it
             self.roles.water_in.append(self.previous)
@@ -242,10 +243,19 @@ def _pour(roles: Roles, sw: SceneWords, fills: bool) -> list[G.Request]:
         targets = _objects(themes) + targets
     elif not sources:
         sources = _objects([t for t in themes if not t.pronoun]) or _objects(themes)
-    elif not targets and len(themes) == 1 and not themes[0].pronoun:
-        targets = [n for n in themes[0].names if n not in sources]  # "pour the yellow cup full"
+    elif not targets and len(themes) == 1 and _may_be_target(themes[0], sw):
+        # "pour the yellow cup full"; "the yellow cup needs water; pour it from the blue cup"
+        targets = [n for n in themes[0].names if n not in sources]
     source = sources[0] if sources else None
     return [G.Fill(t, source) for t in dict.fromkeys(targets)] or [G.Fill(None, source)]
+
+
+def _may_be_target(theme: Ref, sw: SceneWords) -> bool:
+    """A thing named as what is poured, with a source named too, is poured into; 'it' only
+    when it is an empty container (else 'it' may be the water)."""
+    return not theme.pronoun or all(
+        sw.obj(n).container and not sw.obj(n).has_water for n in theme.names
+    )
 
 
 def _serve(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:

@@ -90,7 +90,7 @@ HOLD_VERBS = word_set("lift lifts lifting hold holds holding raise raising keep"
 GRASP_VERBS = word_set("grab grabs grasp pick picks take takes get gets fetch")
 WANT_VERBS = word_set("want wants like needs need wish has have contains")
 # "the yellow cup has water (in it)": the water is in the thing named before
-HAVE_WORDS = word_set("has have contains containing")
+HAVE_WORDS = word_set("has have contains containing needs need wants")
 STACK_VERBS = word_set("stack stacks stacking pile piling build building make making form create")
 VERBS = (
     POUR_VERBS
