@@ -438,3 +438,18 @@ def test_a_cup_that_needs_water_is_poured_into():
     assert read("water", "the yellow cup needs water; pour it from the blue cup") == goal(
         "(has_water yellow_cup)"
     )
+
+
+def test_particles_relative_clauses_and_it_named_outside_the_pile():
+    assert read("blocks", "hand over the pink block at handover point 1") == goal(
+        "(object_at_point pink_block handover_1) (is_free pink_block)"
+    )
+    assert read("blocks", "put the block that is in the middle on the tray") == goal(
+        "(object_at_point pink_block tray) (is_free pink_block)"
+    )
+    assert read("blocks", "move the purple block to the middle and put the red block on it") == (
+        goal(
+            "(object_at_area purple_block overlap_area) (on red_block purple_block) "
+            "(is_free red_block)"
+        )
+    )

@@ -64,8 +64,10 @@ class _RoleReader:
         self.previous: Ref | None = None
         self.after_verb = False
         self.has = False  # 'has' came after the thing named before: "the cup has water"
+        self.last_word = ""
 
     def word(self, word: str) -> None:
+        after_verb_word, self.last_word = self.last_word in W.VERBS, word
         self.after_verb |= word == self.verb
         # "the cup has water", "the yellow cup needs some water"
         self.has = word in W.HAVE_WORDS or (self.has and word in ("got", "some", "to", "be"))
@@ -75,8 +77,10 @@ class _RoleReader:
             self.roles.back = True
         elif word in ("and", ",", "or") and self.previous is not None:
             self.prep = self.last_prep  # "with the apple and the pear": both go with "with"
-        elif word in W.CLAUSE_BREAKS:
-            self.prep = None  # "in the bowl first, then the apple": the apple is moved too
+        elif word in W.CLAUSE_BREAKS or (word == "over" and after_verb_word):
+            # "in the bowl first, then the apple": the apple is moved too; "hand over the
+            # block": a particle, not a place
+            self.prep = None
         elif word in W.ROLE_PREPS and not (word == "of" and self.prep in ("out", "top", "front")):
             self.prep = word
         elif word == "top" and self.prep == "on":

@@ -632,8 +632,14 @@ def _fills(words: Sequence[str], start: int) -> bool:
     return k > 0 and words[k - 1] in W.FILL_VERBS
 
 
+_RELATIVE = W.word_set("that which is are s sits sitting stands standing lies lying located")
+
+
 def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:
-    """'on the left', 'in the middle', 'from the right side' right after a noun."""
+    """'on the left', 'in the middle', 'from the right side', 'that is on the left' right
+    after a noun."""
+    if _at(words, end) in ("that", "which", "sitting", "standing", "lying", "located"):
+        end = _skip(words, end, _RELATIVE)
     if _at(words, end) not in ("on", "in", "at", "from"):
         return None
     found = _area(words, end + 1)

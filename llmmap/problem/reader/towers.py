@@ -311,23 +311,30 @@ def _is_blocks(item: Item) -> bool:
 
 
 def _is_moved_pronoun(items: Sequence[Item], i: int) -> bool:
-    """'it' or 'them' as what is moved; after 'on', 'on top of', 'next to' it is a relation."""
+    """'it' or 'them' as what is moved; after 'on', 'on top of', 'next to' it is a relation
+    to the block named before, unless the description names no such block ('move the orange
+    block to the middle and put the brown block on it')."""
     item = items[i]
-    return (
-        isinstance(item, Ref)
-        and item.kind is RefKind.OBJECT
-        and item.pronoun
-        and not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS)
-    )
+    if not (isinstance(item, Ref) and item.kind is RefKind.OBJECT and item.pronoun):
+        return False
+    if not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS):
+        return True
+    named = {
+        n
+        for other in items
+        if isinstance(other, Ref) and not other.pronoun and other.kind is RefKind.OBJECT
+        for n in other.names
+    }
+    return len(item.names) == 1 and not named & set(item.names) and items[i - 1] != "to"
 
 
 def _words_from(items: Sequence[Item], i: int) -> list[str]:
     """The words from item i on, up to the next block or point (other refs give their words)."""
     words: list[str] = []
-    for item in items[i : i + _LONGEST]:
+    for k, item in enumerate(items[i : i + _LONGEST], i):
         if isinstance(item, str):
             words.append(item)
-        elif _is_block(item) or item.kind is RefKind.POINT:
+        elif _is_block(item) or item.kind is RefKind.POINT or _is_moved_pronoun(items, k):
             break
         else:
             words += item.words
