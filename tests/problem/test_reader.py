@@ -453,3 +453,33 @@ def test_particles_relative_clauses_and_it_named_outside_the_pile():
             "(is_free red_block)"
         )
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("put the red block next to the yellow block", "could not place: 'next to'"),
+        ("don't touch the red block, put the yellow block on the tray", "could not place: 'don't'"),
+        ("stack the red block on the pink block unless it is there", "could not place: 'unless'"),
+    ],
+)
+def test_beside_a_thing_negations_and_conditions_are_refused(text, message):
+    with pytest.raises(TranslationError, match=message) as caught:
+        read("blocks", text)
+    assert "\n" not in str(caught.value)
+
+
+def test_side_by_side_then_stacked_after_all_is_one_pile():
+    assert read(
+        "blocks",
+        "put the red block and the yellow block on the tray, with the yellow one on top of "
+        "the red one",
+    ) == goal("(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block)")
+    assert read(
+        "blocks",
+        "build two towers on the tray, one of red and yellow (red at the bottom) and one "
+        "of pink and purple (pink at the bottom)",
+    ) == goal(
+        "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
+        "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)"
+    )

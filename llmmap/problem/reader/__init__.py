@@ -21,7 +21,7 @@ from llmmap.problem.reader import goals as G
 from llmmap.problem.reader.clauses import read_clause, with_places
 from llmmap.problem.reader.references import SceneWords, chunk, resolve_pronouns
 from llmmap.problem.reader.segments import READS, cannot_read, clauses, split_towers
-from llmmap.problem.reader.tokens import words_of
+from llmmap.problem.reader.tokens import refuse_conditions, words_of
 from llmmap.problem.reader.towers import read_piles
 from llmmap.scene.model import Scene
 
@@ -34,6 +34,7 @@ def translate_goal(scene: Scene, instruction: str) -> tuple[Atom, ...]:
     words = words_of(instruction, sw.names)
     if not any(w.isalpha() for w in words):
         raise TranslationError("the instruction has no words to read")
+    refuse_conditions(words)
     items = resolve_pronouns(chunk(words, sw), sw)
     towers, rest = split_towers(items, sw)
     requests: list[G.Request] = [G.Tower(p) for t in towers for p in read_piles(t)]

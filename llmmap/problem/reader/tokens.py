@@ -32,6 +32,32 @@ def words_of(text: str, names: Collection[str]) -> list[str]:
     return words
 
 
+# A goal says what must hold at the end; these say what must not, or only when.
+_NOT_GOALS = {
+    "not": "not",
+    "don": "don't",
+    "dont": "don't",
+    "never": "never",
+    "doesn": "doesn't",
+    "shouldn": "shouldn't",
+    "mustn": "mustn't",
+    "unless": "unless",
+    "except": "except",
+    "instead": "instead",
+    "avoid": "avoid",
+}
+
+
+def refuse_conditions(words: Collection[str]) -> None:
+    """'Don't touch the red block', 'unless it is there': the reader reads only what to do."""
+    said = [_NOT_GOALS[w] for w in words if w in _NOT_GOALS]
+    if said:
+        raise TranslationError(
+            f"could not place: '{said[0]}' -- the built-in reader reads what should be done, "
+            "not what should not, nor conditions; say only the goal"
+        )
+
+
 def refuse_non_english(text: str) -> None:
     """The reader knows English words only; say so instead of failing on every word."""
     letters = [c for c in text if c.isalpha()]

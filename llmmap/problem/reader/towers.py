@@ -41,6 +41,7 @@ class Sym(Enum):
     ALONE = "alone"  # "on its own": a pile of one
     APART = "apart"  # "next to them": the block starts a pile of its own beside the others
     PILED = "piled"  # "on top of each other": one pile, in the order named
+    BESIDE = "beside"  # "next to the yellow block": no goal says where beside a thing is
     WORD = "word"
 
 
@@ -59,7 +60,8 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         *(f"{a} {p}" for a in _PILE_OPENERS for p in _PILES),
         *(f"{p} {n}" for p in _PILES for n in ("one", "two", "1", "2")),
         *_alts(
-            "another one | the other one | the other is | another of | another with | another is"
+            "another one | the other one | the other is | another of | another with | another is | "
+            "one of | one with"
         ),
     ),
     Sym.APART: tuple(
@@ -67,7 +69,8 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         for p in _alts("next to | beside | besides | alongside | by the side of")
         for r in _alts(
             "it | that | this | them | those | the pile | the tower | the stack | the others | "
-            "the other blocks | the first pile | the first one | the first tower | the first stack"
+            "the other blocks | the first pile | the first one | the first tower | the first stack | "
+            "each other | one another"
         )
     ),
     Sym.SOFT: (";", ".", "!", "?"),
@@ -116,6 +119,7 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         "one on top of another | one on another | in one pile | in a single pile | in a pile | "
         "into one pile | into a pile | in one stack | into one stack | in a tower | into a tower"
     ),
+    Sym.BESIDE: _alts("next to | beside | besides | alongside | near | behind | between"),
     Sym.NOUN: ("block", "blocks", "cube", "cubes", "brick", "bricks", "one", "ones"),
 }
 _TABLE = {tuple(p.split()): sym for sym, phrases in _PHRASES.items() for p in phrases}
@@ -164,6 +168,8 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         toks = symbols(items, each=True)
     mentions = _mentions(toks)
     _refuse_unplaced_groups(items, mentions)
+    _refuse_beside(toks)
+    _stacked_after_all(toks, mentions)
     if not mentions:
         if any(isinstance(i, Ref) and i.kind is RefKind.OBJECT and i.plural for i in items):
             raise TranslationError(
@@ -193,6 +199,30 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     if twice:
         raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
+
+
+def _stacked_after_all(toks: Sequence[Tok], mentions: Sequence[Mention]) -> None:
+    """'Put red and yellow on the tray, with yellow on top of red': not side by side after
+    all, but one pile on the point."""
+    own = {m.block for m in mentions if m.own}
+    for a, b in zip(mentions, mentions[1:], strict=False):
+        rel = _relation(toks, a, b)
+        if rel is not None and {a.block, b.block} <= own and not _only_then(toks, a, b):
+            for m in mentions:
+                if m.own:
+                    m.own, m.point, m.point_at = False, None, None
+            return
+
+
+def _refuse_beside(toks: Sequence[Tok]) -> None:
+    """'Put the red block next to the yellow block': a place beside a thing is no goal."""
+    for tok in toks:
+        if tok.sym is Sym.BESIDE:
+            raise TranslationError(
+                f"could not place: '{tok.text}' a block -- a goal puts a block on a block, on a "
+                "point or in an area, not beside a thing (say 'on the tray', or 'next to them' "
+                "for a pile beside the others on the same point)"
+            )
 
 
 def _refuse_unplaced_groups(items: Sequence[Item], mentions: Sequence[Mention]) -> None:
