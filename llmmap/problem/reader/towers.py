@@ -69,8 +69,8 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         for p in _alts("next to | beside | besides | alongside | by the side of")
         for r in _alts(
             "it | that | this | them | those | the pile | the tower | the stack | the others | "
-            "the other blocks | the first pile | the first one | the first tower | the first stack | "
-            "each other | one another"
+            "the other blocks | the first pile | the first one | the first tower | "
+            "the first stack | each other | one another"
         )
     ),
     Sym.SOFT: (";", ".", "!", "?"),
@@ -216,8 +216,8 @@ def _stacked_after_all(toks: Sequence[Tok], mentions: Sequence[Mention]) -> None
 
 def _refuse_beside(toks: Sequence[Tok]) -> None:
     """'Put the red block next to the yellow block': a place beside a thing is no goal."""
-    for tok in toks:
-        if tok.sym is Sym.BESIDE:
+    for tok, after in zip(toks, toks[1:], strict=False):
+        if tok.sym is Sym.BESIDE and after.sym in (Sym.BLOCK, Sym.POINT):
             raise TranslationError(
                 f"could not place: '{tok.text}' a block -- a goal puts a block on a block, on a "
                 "point or in an area, not beside a thing (say 'on the tray', or 'next to them' "
