@@ -483,3 +483,12 @@ def test_side_by_side_then_stacked_after_all_is_one_pile():
         "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
         "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)"
     )
+
+
+def test_top_up_fills_and_load_with_puts_in():
+    assert read("water", "top up the yellow cup with water from the blue cup") == goal(
+        "(has_water yellow_cup)"
+    )
+    assert read("fruit", "load the bowl with the apple and the banana") == goal(
+        "(on apple bowl) (on banana bowl)"
+    )

@@ -324,6 +324,10 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     """Put X where the destination says: a point, an area, into a container, onto a block."""
     things = _objects(roles.themes)
     goal = roles.destination
+    containers = [t for t in things if sw.obj(t).container]
+    if goal is None and len(containers) == 1 and _objects(roles.contents):
+        # "load the bowl with the apple and the banana"
+        return [G.PutIn(c, containers[0]) for c in _objects(roles.contents)]
     if goal is None:
         if roles.back or verb in W.STORE_VERBS:
             return [G.PutBack(t) for t in things]

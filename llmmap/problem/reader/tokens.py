@@ -23,6 +23,7 @@ def words_of(text: str, names: Collection[str]) -> list[str]:
     refuse_non_english(text)
     plain = unicodedata.normalize("NFKC", text).lower().replace("\u2019", "'")
     plain = re.sub(r"'s\b", "", plain).replace("-", " ")
+    plain = re.sub(r"\btop(s|ping|ped)? up\b", "fill up", plain)  # "top up the cup"
     words: list[str] = []
     for token in _TOKEN.findall(plain):
         if "_" in token and token not in names:
