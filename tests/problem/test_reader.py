@@ -492,3 +492,29 @@ def test_top_up_fills_and_load_with_puts_in():
     assert read("fruit", "load the bowl with the apple and the banana") == goal(
         "(on apple bowl) (on banana bowl)"
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            "the purple block goes on the tray, the yellow block on the purple block, and the "
+            "red block on top of that",
+            "(object_at_point purple_block tray) (on yellow_block purple_block) "
+            "(on red_block yellow_block) (is_free red_block)",
+        ),
+        (
+            "put red on the tray. Then, separately on the tray, put pink with purple on top of it",
+            "(object_at_point red_block tray) (is_free red_block) (object_at_point pink_block tray) "
+            "(on purple_block pink_block) (is_free purple_block)",
+        ),
+        (
+            "two stacks on the tray: one is red with yellow on it, the other is pink, purple going "
+            "up",
+            "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
+            "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)",
+        ),
+    ],
+)
+def test_on_top_of_that_separately_and_going_up(text, expected):
+    assert read("blocks", text) == goal(expected)

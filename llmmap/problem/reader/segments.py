@@ -118,7 +118,13 @@ def _block_ref(item: Item, sw: SceneWords) -> bool:
 
 def _clause_kind(clause: Sequence[Item], sw: SceneWords, blocks_named: int) -> str:
     """'tower' (blocks only, built), 'neutral' (names nothing, asks nothing) or 'other'."""
-    words = {w for w in clause if isinstance(w, str)}
+    said = [w for w in clause if isinstance(w, str)]
+    # "white, black, pink going up": an order word, not a verb
+    words = {
+        w
+        for w, after in zip(said, [*said[1:], ""], strict=False)
+        if not (w == "going" and after in ("up", "down"))
+    }
     if words & (W.VERBS - W.TOWER_VERBS) or words & W.BACK_WORDS:
         return "other"
     tower = bool(words & W.PILE_NOUNS)

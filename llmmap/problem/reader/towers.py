@@ -501,7 +501,7 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         new = (
             Sym.HARD in gap
             or chains
-            or a.alone
+            or (a.alone and not b.on_prev)  # "separately, pink with purple on top of it"
             or b.alone
             or b.apart
             or b.own
@@ -603,8 +603,10 @@ def _ordered(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     for k, ((a, b), rel) in enumerate(zip(zip(group, group[1:], strict=False), rels, strict=True)):
         if rel is None or a.block == b.block:
             continue
-        if rel is Sym.UP and _only_then(toks, a, b) and k > 0:
-            # "pink on white, and then purple": on top of the pile so far, not on white
+        repeated = a.block in {m.block for m in group[:k]}
+        if rel is Sym.UP and (_only_then(toks, a, b) or (b.on_prev and repeated)) and k > 0:
+            # "pink on white, and then purple": on top of the pile so far, not on white; so
+            # is "green on the pink block, and black on top of that"
             pairs.append((b.block, _ordered(toks, group[: k + 1])[-1]))
         else:
             pairs.append((b.block, a.block) if rel is Sym.UP else (a.block, b.block))
