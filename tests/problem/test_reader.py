@@ -505,8 +505,8 @@ def test_top_up_fills_and_load_with_puts_in():
         ),
         (
             "put red on the tray. Then, separately on the tray, put pink with purple on top of it",
-            "(object_at_point red_block tray) (is_free red_block) (object_at_point pink_block tray) "
-            "(on purple_block pink_block) (is_free purple_block)",
+            "(object_at_point red_block tray) (is_free red_block) "
+            "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)",
         ),
         (
             "two stacks on the tray: one is red with yellow on it, the other is pink, purple going "
