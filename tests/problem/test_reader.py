@@ -518,3 +518,14 @@ def test_top_up_fills_and_load_with_puts_in():
 )
 def test_on_top_of_that_separately_and_going_up(text, expected):
     assert read("blocks", text) == goal(expected)
+
+
+def test_a_number_must_fit_the_things_it_counts():
+    assert read("water", "put the two cups on the brown box") == goal(
+        "(object_at_point blue_cup store_point) (is_free blue_cup) "
+        "(object_at_point yellow_cup store_point) (is_free yellow_cup)"
+    )
+    with pytest.raises(TranslationError, match="the scene has 4 that fit .*; say which 2"):
+        read("blocks", "put two blocks on the tray")
+    with pytest.raises(TranslationError, match="say which 3"):
+        read("blocks", "lift three blocks")

@@ -186,6 +186,8 @@ def main_verb(clause: Sequence[Item]) -> str | None:
 
 
 def _objects(refs: Sequence[Ref]) -> list[str]:
+    for r in refs:
+        r.check_count()
     return [n for r in refs if r.kind is RefKind.OBJECT for n in r.names]
 
 

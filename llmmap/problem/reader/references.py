@@ -38,6 +38,15 @@ class Ref:
     words: tuple[str, ...]  # the words that said it, for messages
     plural: bool = False
     pronoun: bool = False  # said as "it" or "them"
+    count: int | None = None  # how many the words said ("two blocks"), if they said
+
+    def check_count(self) -> None:
+        """'Put two blocks on the tray' where the scene has four: say which."""
+        if self.count is not None and self.count != len(self.names):
+            raise TranslationError(
+                f"'{self.text}': the scene has {len(self.names)} that fit "
+                f"({listing(self.names)}); say which {self.count}"
+            )
 
     @property
     def text(self) -> str:
@@ -408,6 +417,7 @@ class _Phrase:
     water: bool | None = None  # "the full cup", "the cup with water", "the empty one"
     size: str | None = None  # "big" or "small": the scene says only which things are bulky
     colour_end: int = 0  # just after the colour word
+    count: int | None = None  # "two blocks"
 
 
 def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
@@ -451,7 +461,8 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match
         if noun == "one" and ph.other and not ph.colour:
             return None  # "another one" may start another pile, not name a thing
         raise
-    return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1), end
+    ref = Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1, count=ph.count)
+    return ref, end
 
 
 _REST = W.word_set("rest others remainder")
@@ -502,13 +513,14 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
         elif w in _SIZES:
             ph.size = _SIZES[w]
         elif w in W.NUMBER_WORDS - {"one"}:
-            ph.plural = True
+            ph.plural, ph.count = True, _NUMBERS.index(w) + 1
         elif w not in W.MODIFIERS or w in ("of", "water"):
             break
         j += 1
     return j
 
 
+_NUMBERS = "one two three four five six seven eight nine ten".split()
 _SIDE_MOST = {"leftmost": "left_area", "rightmost": "right_area", "central": "overlap_area"}
 _WATER_ADJECTIVES = {"full": True, "filled": True, "wet": True, "empty": False, "dry": False}
 _SIZES = {

@@ -295,6 +295,9 @@ def symbols(items: Sequence[Item], each: bool = False) -> list[Tok]:
             out.append(Tok(Sym.BLOCK, item.names[0]))
             i += 1
             continue
+        if each and _is_blocks(item):
+            assert isinstance(item, Ref)
+            item.check_count()
         if _is_moved_pronoun(items, i) or (each and _is_blocks(item)):
             # "take the red block and put it on the tray"
             assert isinstance(item, Ref)
