@@ -520,7 +520,7 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
     return j
 
 
-_NUMBERS = "one two three four five six seven eight nine ten".split()
+_NUMBERS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 _SIDE_MOST = {"leftmost": "left_area", "rightmost": "right_area", "central": "overlap_area"}
 _WATER_ADJECTIVES = {"full": True, "filled": True, "wet": True, "empty": False, "dry": False}
 _SIZES = {
