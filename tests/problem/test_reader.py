@@ -529,3 +529,21 @@ def test_a_number_must_fit_the_things_it_counts():
         read("blocks", "put two blocks on the tray")
     with pytest.raises(TranslationError, match="say which 3"):
         read("blocks", "lift three blocks")
+
+
+@pytest.mark.parametrize(
+    ("scene", "text", "expected"),
+    [
+        ("fruit", "take the apple in your right hand", "(lifting apple right)"),
+        (
+            "fruit",
+            "hold the apple with your right hand and keep holding it",
+            "(lifting apple right)",
+        ),
+        ("blocks", "keep the red block in the air", "(lifting red_block left)"),
+        ("water", "give the blue mug to whoever is sitting at the table", None),
+    ],
+)
+def test_holding_said_in_other_words(scene, text, expected):
+    expected = expected or "(object_at_point blue_cup serve_point)"
+    assert read(scene, text) == goal(expected)

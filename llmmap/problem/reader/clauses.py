@@ -212,8 +212,8 @@ def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
         return _serve(roles, sw, verb)
     if verb in W.PUSH_VERBS:
         return _push(roles)
-    if verb in W.LIFT_VERBS:
-        return _lift(roles, verb)
+    if verb in W.LIFT_VERBS or (roles.hands and not roles.destinations and verb in W.GRASP_VERBS):
+        return _lift(roles, verb)  # "take the apple in your left hand"
     if verb in W.WANT_VERBS and not roles.destinations:
         return [*_water_asked(roles, sw), *(G.Wanted(n) for n in _objects(roles.themes))]
     return _put(roles, sw, verb)

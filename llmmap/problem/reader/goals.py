@@ -113,7 +113,10 @@ def _later_wins(requests: Sequence[Request], sw: SceneWords) -> list[Request]:
     kept: list[Request] = []
     for r in requests:
         if isinstance(r, Lift):  # "grab the cup and hold it with the left hand"
-            kept = [k for k in kept if not (isinstance(k, Lift) and k.thing == r.thing)]
+            held = [k for k in kept if isinstance(k, Lift) and k.thing == r.thing]
+            if held and r.hands is None:
+                continue  # "hold it with your right hand and keep holding it"
+            kept = [k for k in kept if k not in held]
         if isinstance(r, _PLACING):
             new = _placing_atoms(r, sw)
             kept = [

@@ -52,7 +52,7 @@ POINT_KIND_WORDS = {
 }
 PERSON_WORDS = word_set(
     "human person user guest customer someone somebody man woman lady gentleman visitor client "
-    "guy people folks friend sir madam operator owner me us him her"
+    "guy people folks friend sir madam operator owner whoever anyone anybody me us him her"
 )
 WATER_WORDS = word_set("water drink")
 PRONOUNS = {"it": False, "them": True, "they": True}  # word -> plural
@@ -127,5 +127,6 @@ FILLER = word_set(
     "please could can would will you i we let lets kindly just now first then up down out "
     "over there here also too so that which as for of s d ll re t ve make sure should must "
     "want wants like okay ok hey robot yes thanks thank the a an ready really carefully gently "
-    "quickly slowly when done all both with by using right in front well"
+    "quickly slowly when done all both with by using right in front well time air together "
+    "simultaneously same"
 )
