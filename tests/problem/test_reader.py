@@ -541,9 +541,12 @@ def test_a_number_must_fit_the_things_it_counts():
             "(lifting apple right)",
         ),
         ("blocks", "keep the red block in the air", "(lifting red_block left)"),
-        ("water", "give the blue mug to whoever is sitting at the table", None),
+        (
+            "water",
+            "give the blue mug to whoever is sitting at the table",
+            "(object_at_point blue_cup serve_point)",
+        ),
     ],
 )
-def test_holding_said_in_other_words(scene, text, expected):
-    expected = expected or "(object_at_point blue_cup serve_point)"
+def test_holding_and_people_said_in_other_words(scene, text, expected):
     assert read(scene, text) == goal(expected)
