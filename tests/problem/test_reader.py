@@ -550,3 +550,16 @@ def test_a_number_must_fit_the_things_it_counts():
 )
 def test_holding_and_people_said_in_other_words(scene, text, expected):
     assert read(scene, text) == goal(expected)
+
+
+def test_after_a_pour_it_is_the_cup_the_next_verb_fits():
+    stored = "(object_at_point blue_cup store_point) (is_free blue_cup)"
+    assert read("water", "take the blue cup, pour it into the yellow cup and put it away") == goal(
+        f"(has_water yellow_cup) {stored}"
+    )
+    assert read("water", "pour the blue cup into the yellow one, then put it on the box") == goal(
+        f"(has_water yellow_cup) {stored}"
+    )
+    assert read("water", "fill the yellow cup from the blue cup and hand it to me") == goal(
+        "(has_water yellow_cup) (object_at_point yellow_cup serve_point)"
+    )

@@ -688,14 +688,14 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
     groups: list[tuple[str, ...]] = []
     last_object = -1
     clause_start = 0  # how many singles were named before this clause began
-    for item in items:
+    for k, item in enumerate(items):
         if isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS):
             clause_start = len(singles)
         if isinstance(item, Ref) and item.kind in (RefKind.PRONOUN, RefKind.HOME, RefKind.WATER):
             # "put the banana in it": it is not the banana, named in the same clause
             earlier = singles[:clause_start] or singles
             if item.kind is RefKind.PRONOUN and not item.plural:
-                earlier = _foreground(earlier, items)
+                earlier = _after_pour(items, k, earlier, sw) or _foreground(earlier, items)
             item = _resolved(item, earlier, groups)
         if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
             between = out[last_object + 1 :]
@@ -715,6 +715,39 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
 
 
 _SOURCE_WORDS = W.word_set("from using of")
+_TIDY_WORDS = W.STORE_VERBS | W.BACK_WORDS
+
+
+def _after_pour(items: Sequence[Item], k: int, singles: list[Ref], sw: SceneWords) -> list[Ref]:
+    """'Pour the blue cup into the yellow one, then put it away': after a pour, 'it' that is
+    put away or back is the cup poured from; 'it' that is served is the cup poured into."""
+    before = [w for w in items[:k] if isinstance(w, str)]
+    if not any(w in W.POUR_VERBS | W.FILL_VERBS for w in before):
+        return []
+    clause = _clause_around(items, k)
+    words = {w for w in clause if isinstance(w, str)}
+    store = sw.scene.points_of(PointKind.STORE)
+    tidies = bool(words & _TIDY_WORDS) or any(
+        isinstance(r, Ref) and r.kind is RefKind.POINT and {p.name for p in store} & set(r.names)
+        for r in clause
+    )
+    serves = bool(words & W.SERVE_VERBS) or any(
+        isinstance(r, Ref) and r.kind is RefKind.PERSON for r in clause
+    )
+    if tidies == serves:
+        return []
+    cups = [r for r in singles if len(r.names) == 1 and sw.obj(r.names[0]).container]
+    wanted = [r for r in cups if sw.obj(r.names[0]).has_water == tidies]
+    return wanted[-1:]
+
+
+def _clause_around(items: Sequence[Item], k: int) -> list[Item]:
+    def is_break(item: Item) -> bool:
+        return isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS)
+
+    start = next((j + 1 for j in range(k - 1, -1, -1) if is_break(items[j])), 0)
+    end = next((j for j in range(k + 1, len(items)) if is_break(items[j])), len(items))
+    return list(items[start:end])
 
 
 def _foreground(singles: list[Ref], items: Sequence[Item]) -> list[Ref]:
