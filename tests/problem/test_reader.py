@@ -563,3 +563,14 @@ def test_after_a_pour_it_is_the_cup_the_next_verb_fits():
     assert read("water", "fill the yellow cup from the blue cup and hand it to me") == goal(
         "(has_water yellow_cup) (object_at_point yellow_cup serve_point)"
     )
+
+
+def test_them_all_with_nothing_named_before_is_every_block_the_list_orders():
+    assert read(
+        "blocks",
+        "stack them all on the tray with red at the bottom, then purple, pink, and "
+        "yellow at the top",
+    ) == goal(
+        "(object_at_point red_block tray) (on purple_block red_block) (on pink_block purple_block) "
+        "(on yellow_block pink_block) (is_free yellow_block)"
+    )

@@ -696,7 +696,10 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
             earlier = singles[:clause_start] or singles
             if item.kind is RefKind.PRONOUN and not item.plural:
                 earlier = _after_pour(items, k, earlier, sw) or _foreground(earlier, items)
-            item = _resolved(item, earlier, groups)
+            if item.kind is RefKind.PRONOUN and item.plural and not groups:
+                item = _all_of_them(items, k, item, sw)
+            if item.kind is not RefKind.OBJECT:
+                item = _resolved(item, earlier, groups)
         if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
             between = out[last_object + 1 :]
             if last_object >= 0 and between and all(w in (",", "and", "or") for w in between):
@@ -739,6 +742,16 @@ def _after_pour(items: Sequence[Item], k: int, singles: list[Ref], sw: SceneWord
     cups = [r for r in singles if len(r.names) == 1 and sw.obj(r.names[0]).container]
     wanted = [r for r in cups if sw.obj(r.names[0]).has_water == tidies]
     return wanted[-1:]
+
+
+def _all_of_them(items: Sequence[Item], k: int, ref: Ref, sw: SceneWords) -> Ref:
+    """'Stack them all on the tray: ...' with nothing named before: every thing that can be
+    moved into place (not a container others go in)."""
+    said_all = items[k + 1 : k + 2] == ["all"] or items[max(0, k - 2) : k] == ["all", "of"]
+    things = [o.name for o in sw.scene.objects if not o.container]
+    if not said_all or not things:
+        return ref
+    return Ref(RefKind.OBJECT, tuple(things), ref.words, plural=True, pronoun=True)
 
 
 def _clause_around(items: Sequence[Item], k: int) -> list[Item]:

@@ -350,14 +350,15 @@ def _is_moved_pronoun(items: Sequence[Item], i: int) -> bool:
     item = items[i]
     if not (isinstance(item, Ref) and item.kind is RefKind.OBJECT and item.pronoun):
         return False
-    if not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS):
-        return True
     named = {
         n
         for other in items
         if isinstance(other, Ref) and not other.pronoun and other.kind is RefKind.OBJECT
         for n in other.names
     }
+    if not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS):
+        # "stack them all on the tray, red at the bottom, then ...": the list says them
+        return len(item.names) == 1 or not set(item.names) <= named
     return len(item.names) == 1 and not named & set(item.names) and items[i - 1] != "to"
 
 
