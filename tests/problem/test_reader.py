@@ -145,6 +145,40 @@ CASES = [
         "(on banana bowl) (object_at_area bowl overlap_area) (object_at_point bowl serve_point) "
         "(lifting bowl left) (lifting bowl right)",
     ),
+    # a grasp then a placement is the placement only; holding said in other words
+    (
+        "blocks",
+        "take the red block and put it on the purple block",
+        "(on red_block purple_block) (is_free red_block)",
+    ),
+    (
+        "blocks",
+        "pick up the red block and place it onto the tray",
+        "(object_at_point red_block tray) (is_free red_block)",
+    ),
+    (
+        "blocks",
+        "take the red and yellow blocks and put them on the tray",
+        "(object_at_point red_block tray) (is_free red_block) "
+        "(object_at_point yellow_block tray) (is_free yellow_block)",
+    ),
+    (
+        "five",
+        "grab the green block and hold it with the left hand",
+        "(lifting green_block left)",
+    ),
+    ("fruit", "take the apple in your right hand", "(lifting apple right)"),
+    (
+        "fruit",
+        "hold the apple with your right hand and keep holding it",
+        "(lifting apple right)",
+    ),
+    ("blocks", "keep the red block in the air", "(lifting red_block left)"),
+    (
+        "water",
+        "give the blue mug to whoever is sitting at the table",
+        "(object_at_point blue_cup serve_point)",
+    ),
 ]
 
 
@@ -303,36 +337,6 @@ def test_for_me_hands_over_when_grasped_and_is_politeness_otherwise():
 
 
 # ---- verb sequences, ellipsis, groups ---------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    ("scene", "text", "expected"),
-    [
-        (
-            "blocks",
-            "take the red block and put it on the purple block",
-            "(on red_block purple_block) (is_free red_block)",
-        ),
-        (
-            "blocks",
-            "pick up the red block and place it onto the tray",
-            "(object_at_point red_block tray) (is_free red_block)",
-        ),
-        (
-            "blocks",
-            "take the red and yellow blocks and put them on the tray",
-            "(object_at_point red_block tray) (is_free red_block) "
-            "(object_at_point yellow_block tray) (is_free yellow_block)",
-        ),
-        (
-            "five",
-            "grab the green block and hold it with the left hand",
-            "(lifting green_block left)",
-        ),
-    ],
-)
-def test_grasp_then_place_is_the_placement_only(scene, text, expected):
-    assert read(scene, text) == goal(expected)
 
 
 def test_a_bare_place_word_is_the_place_named_before():
@@ -529,27 +533,6 @@ def test_a_number_must_fit_the_things_it_counts():
         read("blocks", "put two blocks on the tray")
     with pytest.raises(TranslationError, match="say which 3"):
         read("blocks", "lift three blocks")
-
-
-@pytest.mark.parametrize(
-    ("scene", "text", "expected"),
-    [
-        ("fruit", "take the apple in your right hand", "(lifting apple right)"),
-        (
-            "fruit",
-            "hold the apple with your right hand and keep holding it",
-            "(lifting apple right)",
-        ),
-        ("blocks", "keep the red block in the air", "(lifting red_block left)"),
-        (
-            "water",
-            "give the blue mug to whoever is sitting at the table",
-            "(object_at_point blue_cup serve_point)",
-        ),
-    ],
-)
-def test_holding_and_people_said_in_other_words(scene, text, expected):
-    assert read(scene, text) == goal(expected)
 
 
 def test_after_a_pour_it_is_the_cup_the_next_verb_fits():
