@@ -557,3 +557,15 @@ def test_them_all_with_nothing_named_before_is_every_block_the_list_orders():
         "(object_at_point red_block tray) (on purple_block red_block) (on pink_block purple_block) "
         "(on yellow_block pink_block) (is_free yellow_block)"
     )
+
+
+def test_the_other_side_and_bare_directions_are_areas():
+    assert read("blocks", "move the purple block to the other side of the table") == goal(
+        "(object_at_area purple_block left_area) (is_free purple_block)"
+    )
+    assert read("blocks", "move the pink block left") == goal(
+        "(object_at_area pink_block left_area) (is_free pink_block)"
+    )
+    assert read("fruit", "push the bowl leftwards") == goal("(object_at_area bowl left_area)")
+    with pytest.raises(TranslationError, match="say which side"):
+        read("blocks", "move the pink block to the other side")

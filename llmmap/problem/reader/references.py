@@ -199,7 +199,7 @@ def _match(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
         found = matcher(words, i)
         if found:
             return found
-    found = _object(words, i, sw, named)
+    found = _other_side(words, i, sw, named) or _object(words, i, sw, named)
     if found:
         return found
     point, area = _point(words, i, sw), _area(words, i)
@@ -299,10 +299,39 @@ def _pronoun(words: Sequence[str], i: int) -> Match:
     return None
 
 
+_OPPOSITE = {"left_area": "right_area", "right_area": "left_area"}
+_DIRECTIONS = {
+    "leftwards": "left_area",
+    "leftward": "left_area",
+    "rightwards": "right_area",
+    "rightward": "right_area",
+}
+
+
+def _other_side(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
+    """'move the red block to the other side (of the table)': the side it is not on."""
+    j = _skip(words, i, W.word_set("the"))
+    if _at(words, j) not in ("other", "opposite") or _at(words, j + 1) not in W.SIDE_WORDS:
+        return None
+    end = j + 2 + 3 * (words[j + 2 : j + 5] == ["of", "the", "table"])
+    if not named.names or sw.area[named.names[-1]] not in _OPPOSITE:
+        raise TranslationError(
+            f"'{' '.join(words[i:end])}': say which side (the thing named last is in the middle)"
+        )
+    area = _OPPOSITE[sw.area[named.names[-1]]]
+    return Ref(RefKind.AREA, (area,), tuple(words[i:end])), end
+
+
 def _area(words: Sequence[str], i: int) -> Match:
-    """'the left', 'the right side', 'the middle of the table', 'left_area'."""
+    """'the left', 'the right side', 'the middle of the table', 'left_area', 'leftwards',
+    'move it left'."""
     if _at(words, i) in ("left_area", "right_area", "overlap_area"):
         return Ref(RefKind.AREA, (words[i],), (words[i],)), i + 1
+    if _at(words, i) in _DIRECTIONS:
+        return Ref(RefKind.AREA, (_DIRECTIONS[words[i]],), (words[i],)), i + 1
+    bare = _at(words, i) in ("left", "right") and not _at(words, i + 1).isalpha()
+    if bare and i > 0 and words[i - 1] not in ("the", "your", "his", "her", "its", "my"):
+        return Ref(RefKind.AREA, (W.AREA_WORDS[words[i]],), (words[i],)), i + 1  # "move it left"
     j = i + 1 if _at(words, i) == "the" else i
     area = W.AREA_WORDS.get(_at(words, j))
     if area is None:
