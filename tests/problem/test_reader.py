@@ -569,3 +569,10 @@ def test_the_other_side_and_bare_directions_are_areas():
     assert read("fruit", "push the bowl leftwards") == goal("(object_at_area bowl left_area)")
     with pytest.raises(TranslationError, match="say which side"):
         read("blocks", "move the pink block to the other side")
+
+
+def test_a_clause_without_a_verb_puts_or_serves():
+    assert read("fruit", "apple in the bowl, please") == goal("(on apple bowl)")
+    assert read("water", "yellow cup to the person, please") == goal(
+        "(object_at_point yellow_cup serve_point)"
+    )

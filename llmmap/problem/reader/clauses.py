@@ -91,7 +91,7 @@ class _RoleReader:
                 raise cannot_read([word])
 
     def ref(self, ref: Ref, follows_previous: bool) -> None:
-        if ref.kind is RefKind.PERSON and not self.after_verb:
+        if ref.kind is RefKind.PERSON and not self.after_verb and self.prep is None:
             self.prep = "subject"  # "the person wants ...": who asks, not who receives
         if (
             ref.kind is RefKind.WATER
@@ -200,6 +200,8 @@ def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
     verb = main_verb(clause)
     if roles.for_person and not roles.handed_to and roles.destinations:
         roles.recipient = False  # "put the apple in the bowl for me": put, politely
+    if verb is None and roles.themes and (roles.destinations or roles.recipient):
+        verb = "put"  # "apple in the bowl, please", "the yellow cup to the person"
     if verb is None:
         if roles.unplaced:
             raise cannot_read(roles.unplaced)
