@@ -11,7 +11,7 @@ plain list is read in the order a person builds it: bottom first.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from llmmap.errors import TranslationError
@@ -590,7 +590,8 @@ def _span(toks: Sequence[Tok], group: Sequence[Mention]) -> tuple[int, int]:
 
 def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     """Return the pile's blocks bottom first; a block said to go 'on top' with no other
-    relation goes on top of the rest ('red on blue, then put green on top')."""
+    relation goes on top of the rest ('red on blue, then put green on top'), or on top of
+    the pile so far when a later block goes on it ('pink on top, then white on top of that')."""
     try:
         return _ordered(toks, group)
     except TranslationError:
@@ -598,6 +599,9 @@ def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
         rest = [m for m in group if m not in tops]
         if len(tops) != 1 or not rest or tops[0].point is not None:
             raise
+        later = group[group.index(tops[0]) + 1 :]
+        if any(m.on_prev for m in later):
+            return _ordered(toks, [replace(m, marks=m.marks - {Sym.TOP}) for m in group])
         return [*_ordered(toks, rest), tops[0].block]
 
 

@@ -128,5 +128,5 @@ FILLER = word_set(
     "over there here also too so that which as for of s d ll re t ve make sure should must "
     "want wants like okay ok hey robot yes thanks thank the a an ready really carefully gently "
     "quickly slowly when done all both with by using right in front well time air together "
-    "simultaneously same"
+    "simultaneously same order sequence"
 )
