@@ -584,14 +584,14 @@ def test_on_top_then_on_top_of_that_and_in_the_order():
         "stack the green block on the tray, then the pink block on top, and finally the "
         "white one on top of that",
     ) == goal(
-        "(object_at_point green_block tray) (on pink_block green_block) (on white_block pink_block) "
-        "(is_free white_block)"
+        "(object_at_point green_block tray) (on pink_block green_block) "
+        "(on white_block pink_block) (is_free white_block)"
     )
     assert read(
         "five",
         "stack the white, black and pink blocks on the tray in the order white, black, "
         "pink, starting from the bottom",
     ) == goal(
-        "(object_at_point white_block tray) (on black_block white_block) (on pink_block black_block) "
-        "(is_free pink_block)"
+        "(object_at_point white_block tray) (on black_block white_block) "
+        "(on pink_block black_block) (is_free pink_block)"
     )
