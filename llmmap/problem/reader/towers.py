@@ -184,20 +184,25 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         if nowhere:
             raise TranslationError(f"could not tell where to put the {', '.join(nowhere)}")
         return [Pile((m.block,), m.point or shared) for m in mentions]
-    # "Two piles on the tray: ...": a point said of no block in particular is every pile's;
-    # one said of a block ("the purple block on the tray by itself") is its pile's only.
+    piles = _joined(_built(toks, mentions, shared))
+    used = [b for pile in piles for b in pile.blocks]
+    twice = sorted({said(b) for b in used if used.count(b) > 1})
+    if twice:
+        raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
+    return piles
+
+
+def _built(toks: Sequence[Tok], mentions: Sequence[Mention], shared: str | None) -> list[Pile]:
+    """The piles, each on its own point, else on the one point said of the piles in general
+    ("two piles on the tray: ..."), else beside the pile before ("next to it"). A point said
+    of one block ("the purple block on the tray by itself") is its pile's only."""
     attached = {m.point_at for m in mentions}
     if not any(t.sym is Sym.POINT and i not in attached for i, t in enumerate(toks)):
         shared = None
     piles: list[Pile] = []
     for group in _group(toks, mentions):
-        beside = piles[-1].point if piles and group[0].apart else None  # "next to it"
+        beside = piles[-1].point if piles and group[0].apart else None
         piles.append(Pile(tuple(_order(toks, group)), _pile_point(group) or shared or beside))
-    piles = _joined(piles)
-    used = [b for pile in piles for b in pile.blocks]
-    twice = sorted({said(b) for b in used if used.count(b) > 1})
-    if twice:
-        raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
 
 
