@@ -195,13 +195,18 @@ def _waters(refs: Sequence[Ref]) -> list[Ref]:
     return [r for r in refs if r.kind is RefKind.WATER]
 
 
-def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
+def _verb_and_roles(clause: Sequence[Item], sw: SceneWords) -> tuple[str | None, Roles]:
     roles = roles_of(clause, sw)
     verb = main_verb(clause)
     if roles.for_person and not roles.handed_to and roles.destinations:
         roles.recipient = False  # "put the apple in the bowl for me": put, politely
     if verb is None and roles.themes and (roles.destinations or roles.recipient):
         verb = "put"  # "apple in the bowl, please", "the yellow cup to the person"
+    return verb, roles
+
+
+def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
+    verb, roles = _verb_and_roles(clause, sw)
     if verb is None:
         if roles.unplaced:
             raise cannot_read(roles.unplaced)
