@@ -595,3 +595,8 @@ def test_on_top_then_on_top_of_that_and_in_the_order():
         "(object_at_point white_block tray) (on black_block white_block) "
         "(on pink_block black_block) (is_free pink_block)"
     )
+
+
+def test_two_points_for_a_group_is_refused():
+    with pytest.raises(TranslationError, match="could not tell which thing goes on"):
+        read("mats", "put the two cups on the right on the cork mat and the wooden board")

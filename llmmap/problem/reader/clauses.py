@@ -333,6 +333,7 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     """Put X where the destination says: a point, an area, into a container, onto a block."""
     things = _objects(roles.themes)
     goal = roles.destination
+    _refuse_two_points(roles)
     containers = [t for t in things if sw.obj(t).container]
     if goal is None and len(containers) == 1 and _objects(roles.contents):
         # "load the bowl with the apple and the banana"
@@ -353,6 +354,14 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
     for water in _waters(roles.themes):
         out.append(G.Fill(goal.names[0], water.names[0] if water.names else None))
     return out
+
+
+def _refuse_two_points(roles: Roles) -> None:
+    """'Put the two cups on the cork mat and the wooden board': which goes where is unsaid."""
+    points = [(p, r) for p, r in roles.destinations if r.kind is RefKind.POINT]
+    if len({p for p, _ in points}) == 1 and len({r.names for _, r in points}) > 1:
+        said = " and ".join(f"'{r.text}'" for _, r in points)
+        raise TranslationError(f"could not tell which thing goes on {said}: say each in turn")
 
 
 def _put_one(thing: str, goal: Ref, sw: SceneWords) -> list[G.Request]:
