@@ -600,3 +600,13 @@ def test_on_top_then_on_top_of_that_and_in_the_order():
 def test_two_points_for_a_group_is_refused():
     with pytest.raises(TranslationError, match="could not tell which thing goes on"):
         read("mats", "put the two cups on the right on the cork mat and the wooden board")
+
+
+def test_a_bare_grasp_holds_unless_more_is_asked_of_the_thing():
+    assert read("water", "take the blue cup") == goal("(lifting blue_cup left)")
+    assert read("water", "grab the blue cup and pour it into the yellow cup") == goal(
+        "(has_water yellow_cup)"
+    )
+    assert read("fruit", "grab the banana with the right hand and the apple with the left") == (
+        goal("(lifting banana right) (lifting apple left)")
+    )

@@ -326,7 +326,8 @@ def _lift(roles: Roles, verb: str) -> list[G.Request]:
     things = _objects(roles.themes)
     if not things:
         raise TranslationError(f"could not tell what to {verb}")
-    return [G.Lift(t, roles.hands) for t in things]
+    weak = verb in W.GRASP_VERBS and roles.hands is None
+    return [G.Lift(t, roles.hands, weak) for t in things]
 
 
 def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
@@ -343,7 +344,9 @@ def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:
             return [G.PutBack(t) for t in things]
         if verb in W.BRING_VERBS:
             return [G.Serve(t) for t in things]  # "bring it over": to the person
-        if verb in W.WANT_VERBS | {"take", "get", "grab", "is", "are", "be"} or not things:
+        if verb in W.GRASP_VERBS:
+            return _lift(roles, verb)  # "take the blue cup": held, unless more is asked of it
+        if verb in W.WANT_VERBS | {"is", "are", "be"} or not things:
             return []
         raise TranslationError(
             f"could not tell where to {verb} the {', '.join(things).replace('_', ' ')}"

@@ -69,6 +69,9 @@ class Serve:
 class Lift:
     thing: str
     hands: tuple[str, ...] | None  # None: the hand of the thing's side, both if bulky
+    # "take the blue cup": held only if nothing else is asked of it ("take the blue cup and
+    # pour it into the yellow one" pours, and leaves nothing held)
+    weak: bool = False
 
 
 @dataclass(frozen=True)
@@ -165,12 +168,29 @@ def _settled(requests: Sequence[Request]) -> list[Request]:
     tray'); what the person wants is served only when nothing else is."""
     served = {r.thing for r in requests if isinstance(r, Serve)}
     piled = {b for r in requests if isinstance(r, Tower) for b in r.pile.blocks}
-    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in served | piled)]
+    used = {n for r in requests if not isinstance(r, Lift) for n in _things_of(r)}
+    kept = [
+        r
+        for r in requests
+        if not (isinstance(r, Lift) and (r.thing in served | piled or (r.weak and r.thing in used)))
+    ]
     return [
         Serve(r.thing) if isinstance(r, Wanted) else r
         for r in kept
         if not (isinstance(r, Wanted) and served)
     ]
+
+
+def _things_of(r: Request) -> set[str]:
+    if isinstance(r, Tower):
+        return set(r.pile.blocks)
+    if isinstance(r, Fill):
+        return {n for n in (r.target, r.source) if n}
+    if isinstance(r, PutIn):
+        return {r.thing, r.container}
+    if isinstance(r, PutOn):
+        return {r.thing, r.support}
+    return {r.thing}
 
 
 def _atoms(r: Request, sw: SceneWords) -> list[Atom]:

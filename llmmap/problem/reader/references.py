@@ -225,7 +225,8 @@ def _hands(words: Sequence[str], i: int) -> Match:
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
     noun = _at(words, j + 1)
-    if hands and words[j - 1 : j] == ["your"] and not noun.isalpha():
+    with_the = words[i : i + 1] in (["with"], ["using"]) and words[j - 1 : j] == ["the"]
+    if hands and (words[j - 1 : j] == ["your"] or with_the) and not noun.isalpha():
         return Ref(RefKind.HANDS, hands, tuple(words[i : j + 1])), j + 1  # "in your right"
     if hands is None or noun not in ("hand", "hands", "arm", "arms", "handed"):
         return None
