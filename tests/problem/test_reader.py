@@ -610,3 +610,9 @@ def test_a_bare_grasp_holds_unless_more_is_asked_of_the_thing():
     assert read("fruit", "grab the banana with the right hand and the apple with the left") == (
         goal("(lifting banana right) (lifting apple left)")
     )
+
+
+def test_one_in_each_hand():
+    assert read("water", "hold the yellow cup and the blue cup, one in each hand") == goal(
+        "(lifting yellow_cup left) (lifting blue_cup right)"
+    )

@@ -326,8 +326,10 @@ def _lift(roles: Roles, verb: str) -> list[G.Request]:
     things = _objects(roles.themes)
     if not things:
         raise TranslationError(f"could not tell what to {verb}")
+    if roles.hands == () and len(things) == 2:  # "one in each hand": the left first
+        return [G.Lift(things[0], ("left",)), G.Lift(things[1], ("right",))]
     weak = verb in W.GRASP_VERBS and roles.hands is None
-    return [G.Lift(t, roles.hands, weak) for t in things]
+    return [G.Lift(t, roles.hands or None, weak) for t in things]
 
 
 def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:

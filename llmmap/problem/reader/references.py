@@ -225,6 +225,8 @@ def _hands(words: Sequence[str], i: int) -> Match:
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
     noun = _at(words, j + 1)
+    if which in ("each", "either") and noun in ("hand", "arm"):
+        return Ref(RefKind.HANDS, (), tuple(words[i : j + 2])), j + 2  # each its own side's
     with_the = words[i : i + 1] in (["with"], ["using"]) and words[j - 1 : j] == ["the"]
     if hands and (words[j - 1 : j] == ["your"] or with_the) and not noun.isalpha():
         return Ref(RefKind.HANDS, hands, tuple(words[i : j + 1])), j + 1  # "in your right"
