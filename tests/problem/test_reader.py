@@ -616,3 +616,12 @@ def test_one_in_each_hand():
     assert read("water", "hold the yellow cup and the blue cup, one in each hand") == goal(
         "(lifting yellow_cup left) (lifting blue_cup right)"
     )
+
+
+def test_all_the_blocks_each_by_itself():
+    assert read("blocks", "put all four blocks on the tray, each one by itself") == goal(
+        " ".join(
+            f"(object_at_point {c}_block tray) (is_free {c}_block)"
+            for c in ("red", "yellow", "pink", "purple")
+        )
+    )

@@ -164,7 +164,8 @@ def said(name: str) -> str:
 def read_piles(items: Sequence[Item]) -> list[Pile]:
     """Return the piles a tower description asks for, each bottom first."""
     toks = symbols(items)
-    if not _builds(toks):  # "put the two blocks in the middle on the tray": each of them
+    apart = _each_apart(toks)
+    if not _builds(toks) or apart:  # "put the two blocks in the middle on the tray": each
         toks = symbols(items, each=True)
     mentions = _mentions(toks)
     _refuse_unplaced_groups(items, mentions)
@@ -179,7 +180,7 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         return []
     points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
     shared = points[0] if len(points) == 1 else None
-    if not _builds(toks):  # "put the red and the blue block on the tray": side by side
+    if not _builds(toks) or apart:  # "put the red and the blue block on the tray": side by side
         nowhere = [said(m.block) for m in mentions if not (m.point or shared)]
         if nowhere:
             raise TranslationError(f"could not tell where to put the {', '.join(nowhere)}")
@@ -190,6 +191,17 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
     if twice:
         raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
+
+
+def _each_apart(toks: Sequence[Tok]) -> bool:
+    """'Put all four blocks on the tray, each one by itself': no single block is named, and
+    the only order word says they stand apart."""
+    syms = {t.sym for t in toks}
+    return (
+        Sym.BLOCK not in syms
+        and bool(syms & {Sym.ALONE, Sym.APART})
+        and not syms & (_ORDER_SYMS - {Sym.ALONE, Sym.APART})
+    )
 
 
 def _built(toks: Sequence[Tok], mentions: Sequence[Mention], shared: str | None) -> list[Pile]:
