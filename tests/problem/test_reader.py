@@ -625,3 +625,28 @@ def test_all_the_blocks_each_by_itself():
             for c in ("red", "yellow", "pink", "purple")
         )
     )
+
+
+@pytest.mark.parametrize(
+    ("scene", "text", "expected"),
+    [
+        (
+            "fruit",
+            "the bowl should contain the apple and the banana",
+            "(on apple bowl) (on banana bowl)",
+        ),
+        ("water", "the yellow cup should be full", "(has_water yellow_cup)"),
+        (
+            "water",
+            "the person should get the yellow cup",
+            "(object_at_point yellow_cup serve_point)",
+        ),
+        (
+            "water",
+            "the user should be holding the blue cup",
+            "(object_at_point blue_cup serve_point)",
+        ),
+    ],
+)
+def test_states_said_of_the_end(scene, text, expected):
+    assert read(scene, text) == goal(expected)

@@ -32,6 +32,7 @@ class Roles:
     recipient: bool = False
     handed_to: bool = False  # the person came after 'to': "lift it up to the user"
     for_person: bool = False  # "for me": who asks, unless nothing else says where
+    person_subject: bool = False  # "the person should get the cup"
     back: bool = False
     unplaced: list[str] = field(default_factory=list)
 
@@ -93,6 +94,7 @@ class _RoleReader:
     def ref(self, ref: Ref, follows_previous: bool) -> None:
         if ref.kind is RefKind.PERSON and not self.after_verb and self.prep is None:
             self.prep = "subject"  # "the person wants ...": who asks, not who receives
+            self.roles.person_subject = True
         if (
             ref.kind is RefKind.WATER
             and self.previous is not None
@@ -211,8 +213,15 @@ def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
         if roles.unplaced:
             raise cannot_read(roles.unplaced)
         return []
+    said = {w for w in clause if isinstance(w, str)}
+    if verb in _BE and "full" in said:  # "the yellow cup should be full"
+        return _pour(roles, sw, fills=True)
     if verb in W.POUR_VERBS | W.FILL_VERBS or (_waters(roles.themes) and not roles.recipient):
         return _pour(roles, sw, fills=verb in W.FILL_VERBS)
+    if roles.person_subject and verb in W.GRASP_VERBS | W.HOLD_VERBS | W.HAVE_WORDS:
+        return [G.Serve(n) for n in _objects(roles.themes)]  # "the person should get it"
+    if verb in _CONTAIN and _contents(roles, sw):
+        return _contents(roles, sw)
     if roles.recipient and verb not in W.SERVE_VERBS and _held_for_person(clause, roles, sw, verb):
         return _lift(roles, verb)
     if verb in W.SERVE_VERBS or roles.recipient:
@@ -224,6 +233,18 @@ def read_clause(clause: Sequence[Item], sw: SceneWords) -> list[G.Request]:
     if verb in W.WANT_VERBS and not roles.destinations:
         return [*_water_asked(roles, sw), *(G.Wanted(n) for n in _objects(roles.themes))]
     return _put(roles, sw, verb)
+
+
+_BE = W.word_set("is are be")
+_CONTAIN = W.word_set("contain contains has have")
+
+
+def _contents(roles: Roles, sw: SceneWords) -> list[G.Request]:
+    """'The bowl should contain the apple and the banana': each in the container first named."""
+    things = _objects(roles.themes)
+    if len(things) < 2 or not sw.obj(things[0]).container:
+        return []
+    return [G.PutIn(t, things[0]) for t in things[1:]]
 
 
 def _water_asked(roles: Roles, sw: SceneWords) -> list[G.Request]:

@@ -88,7 +88,7 @@ LIFT_VERBS = word_set("lift lifts lifting hold holds holding raise raising grab 
 HOLD_VERBS = word_set("lift lifts lifting hold holds holding raise raising keep")
 # Grasping for the person hands the thing over: "grab me the cup", "pick up the cup for me".
 GRASP_VERBS = word_set("grab grabs grasp pick picks take takes get gets fetch")
-WANT_VERBS = word_set("want wants like needs need wish has have contains")
+WANT_VERBS = word_set("want wants like needs need wish has have contains contain")
 # "the yellow cup has water (in it)": the water is in the thing named before
 HAVE_WORDS = word_set("has have contains containing needs need wants")
 STACK_VERBS = word_set("stack stacks stacking pile piling build building make making form create")
