@@ -179,6 +179,106 @@ CASES = [
         "give the blue mug to whoever is sitting at the table",
         "(object_at_point blue_cup serve_point)",
     ),
+    # a cup that has water is a fill
+    ("water", "make sure the yellow cup has water in it", "(has_water yellow_cup)"),
+    (
+        "water",
+        "fill up the yellow cup with the blue cup's water, then hand it over",
+        "(has_water yellow_cup) (object_at_point yellow_cup serve_point)",
+    ),
+    # a cup that needs water is poured into
+    ("water", "the yellow cup needs water; pour it from the blue cup", "(has_water yellow_cup)"),
+    # particles relative clauses and it named outside the pile
+    (
+        "blocks",
+        "hand over the pink block at handover point 1",
+        "(object_at_point pink_block handover_1) (is_free pink_block)",
+    ),
+    (
+        "blocks",
+        "put the block that is in the middle on the tray",
+        "(object_at_point pink_block tray) (is_free pink_block)",
+    ),
+    (
+        "blocks",
+        "move the purple block to the middle and put the red block on it",
+        "(object_at_area purple_block overlap_area) (on red_block purple_block) (is_free "
+        "red_block)",
+    ),
+    # side by side then stacked after all is one pile
+    (
+        "blocks",
+        "put the red block and the yellow block on the tray, with the yellow one on top of the "
+        "red one",
+        "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block)",
+    ),
+    (
+        "blocks",
+        "build two towers on the tray, one of red and yellow (red at the bottom) and one of pink "
+        "and purple (pink at the bottom)",
+        "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
+        "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)",
+    ),
+    # top up fills and load with puts in
+    ("water", "top up the yellow cup with water from the blue cup", "(has_water yellow_cup)"),
+    ("fruit", "load the bowl with the apple and the banana", "(on apple bowl) (on banana bowl)"),
+    # them all with nothing named before is every block the list orders
+    (
+        "blocks",
+        "stack them all on the tray with red at the bottom, then purple, pink, and yellow at the "
+        "top",
+        "(object_at_point red_block tray) (on purple_block red_block) (on pink_block "
+        "purple_block) (on yellow_block pink_block) (is_free yellow_block)",
+    ),
+    # a clause without a verb puts or serves
+    ("fruit", "apple in the bowl, please", "(on apple bowl)"),
+    ("water", "yellow cup to the person, please", "(object_at_point yellow_cup serve_point)"),
+    # on top then on top of that and in the order
+    (
+        "five",
+        "stack the green block on the tray, then the pink block on top, and finally the white one "
+        "on top of that",
+        "(object_at_point green_block tray) (on pink_block green_block) (on white_block "
+        "pink_block) (is_free white_block)",
+    ),
+    (
+        "five",
+        "stack the white, black and pink blocks on the tray in the order white, black, pink, "
+        "starting from the bottom",
+        "(object_at_point white_block tray) (on black_block white_block) (on pink_block "
+        "black_block) (is_free pink_block)",
+    ),
+    # a bare grasp holds unless more is asked of the thing
+    ("water", "take the blue cup", "(lifting blue_cup left)"),
+    ("water", "grab the blue cup and pour it into the yellow cup", "(has_water yellow_cup)"),
+    (
+        "fruit",
+        "grab the banana with the right hand and the apple with the left",
+        "(lifting banana right) (lifting apple left)",
+    ),
+    # one in each hand
+    (
+        "water",
+        "hold the yellow cup and the blue cup, one in each hand",
+        "(lifting yellow_cup left) (lifting blue_cup right)",
+    ),
+    # states said of the end
+    (
+        "fruit",
+        "the bowl should contain the apple and the banana",
+        "(on apple bowl) (on banana bowl)",
+    ),
+    ("water", "the yellow cup should be full", "(has_water yellow_cup)"),
+    (
+        "water",
+        "the person should get the yellow cup",
+        "(object_at_point yellow_cup serve_point)",
+    ),
+    (
+        "water",
+        "the user should be holding the blue cup",
+        "(object_at_point blue_cup serve_point)",
+    ),
 ]
 
 
@@ -429,36 +529,6 @@ def test_wishes_passives_and_relations_read_as_on(text):
     assert read("blocks", text) == goal("(on red_block purple_block) (is_free red_block)")
 
 
-def test_a_cup_that_has_water_is_a_fill():
-    assert read("water", "make sure the yellow cup has water in it") == goal(
-        "(has_water yellow_cup)"
-    )
-    assert read("water", "fill up the yellow cup with the blue cup's water, then hand it over") == (
-        goal("(has_water yellow_cup) (object_at_point yellow_cup serve_point)")
-    )
-
-
-def test_a_cup_that_needs_water_is_poured_into():
-    assert read("water", "the yellow cup needs water; pour it from the blue cup") == goal(
-        "(has_water yellow_cup)"
-    )
-
-
-def test_particles_relative_clauses_and_it_named_outside_the_pile():
-    assert read("blocks", "hand over the pink block at handover point 1") == goal(
-        "(object_at_point pink_block handover_1) (is_free pink_block)"
-    )
-    assert read("blocks", "put the block that is in the middle on the tray") == goal(
-        "(object_at_point pink_block tray) (is_free pink_block)"
-    )
-    assert read("blocks", "move the purple block to the middle and put the red block on it") == (
-        goal(
-            "(object_at_area purple_block overlap_area) (on red_block purple_block) "
-            "(is_free red_block)"
-        )
-    )
-
-
 @pytest.mark.parametrize(
     ("text", "message"),
     [
@@ -471,31 +541,6 @@ def test_beside_a_thing_negations_and_conditions_are_refused(text, message):
     with pytest.raises(TranslationError, match=message) as caught:
         read("blocks", text)
     assert "\n" not in str(caught.value)
-
-
-def test_side_by_side_then_stacked_after_all_is_one_pile():
-    assert read(
-        "blocks",
-        "put the red block and the yellow block on the tray, with the yellow one on top of "
-        "the red one",
-    ) == goal("(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block)")
-    assert read(
-        "blocks",
-        "build two towers on the tray, one of red and yellow (red at the bottom) and one "
-        "of pink and purple (pink at the bottom)",
-    ) == goal(
-        "(object_at_point red_block tray) (on yellow_block red_block) (is_free yellow_block) "
-        "(object_at_point pink_block tray) (on purple_block pink_block) (is_free purple_block)"
-    )
-
-
-def test_top_up_fills_and_load_with_puts_in():
-    assert read("water", "top up the yellow cup with water from the blue cup") == goal(
-        "(has_water yellow_cup)"
-    )
-    assert read("fruit", "load the bowl with the apple and the banana") == goal(
-        "(on apple bowl) (on banana bowl)"
-    )
 
 
 @pytest.mark.parametrize(
@@ -548,17 +593,6 @@ def test_after_a_pour_it_is_the_cup_the_next_verb_fits():
     )
 
 
-def test_them_all_with_nothing_named_before_is_every_block_the_list_orders():
-    assert read(
-        "blocks",
-        "stack them all on the tray with red at the bottom, then purple, pink, and "
-        "yellow at the top",
-    ) == goal(
-        "(object_at_point red_block tray) (on purple_block red_block) (on pink_block purple_block) "
-        "(on yellow_block pink_block) (is_free yellow_block)"
-    )
-
-
 def test_the_other_side_and_bare_directions_are_areas():
     assert read("blocks", "move the purple block to the other side of the table") == goal(
         "(object_at_area purple_block left_area) (is_free purple_block)"
@@ -571,51 +605,9 @@ def test_the_other_side_and_bare_directions_are_areas():
         read("blocks", "move the pink block to the other side")
 
 
-def test_a_clause_without_a_verb_puts_or_serves():
-    assert read("fruit", "apple in the bowl, please") == goal("(on apple bowl)")
-    assert read("water", "yellow cup to the person, please") == goal(
-        "(object_at_point yellow_cup serve_point)"
-    )
-
-
-def test_on_top_then_on_top_of_that_and_in_the_order():
-    assert read(
-        "five",
-        "stack the green block on the tray, then the pink block on top, and finally the "
-        "white one on top of that",
-    ) == goal(
-        "(object_at_point green_block tray) (on pink_block green_block) "
-        "(on white_block pink_block) (is_free white_block)"
-    )
-    assert read(
-        "five",
-        "stack the white, black and pink blocks on the tray in the order white, black, "
-        "pink, starting from the bottom",
-    ) == goal(
-        "(object_at_point white_block tray) (on black_block white_block) "
-        "(on pink_block black_block) (is_free pink_block)"
-    )
-
-
 def test_two_points_for_a_group_is_refused():
     with pytest.raises(TranslationError, match="could not tell which thing goes on"):
         read("mats", "put the two cups on the right on the cork mat and the wooden board")
-
-
-def test_a_bare_grasp_holds_unless_more_is_asked_of_the_thing():
-    assert read("water", "take the blue cup") == goal("(lifting blue_cup left)")
-    assert read("water", "grab the blue cup and pour it into the yellow cup") == goal(
-        "(has_water yellow_cup)"
-    )
-    assert read("fruit", "grab the banana with the right hand and the apple with the left") == (
-        goal("(lifting banana right) (lifting apple left)")
-    )
-
-
-def test_one_in_each_hand():
-    assert read("water", "hold the yellow cup and the blue cup, one in each hand") == goal(
-        "(lifting yellow_cup left) (lifting blue_cup right)"
-    )
 
 
 def test_all_the_blocks_each_by_itself():
@@ -625,28 +617,3 @@ def test_all_the_blocks_each_by_itself():
             for c in ("red", "yellow", "pink", "purple")
         )
     )
-
-
-@pytest.mark.parametrize(
-    ("scene", "text", "expected"),
-    [
-        (
-            "fruit",
-            "the bowl should contain the apple and the banana",
-            "(on apple bowl) (on banana bowl)",
-        ),
-        ("water", "the yellow cup should be full", "(has_water yellow_cup)"),
-        (
-            "water",
-            "the person should get the yellow cup",
-            "(object_at_point yellow_cup serve_point)",
-        ),
-        (
-            "water",
-            "the user should be holding the blue cup",
-            "(object_at_point blue_cup serve_point)",
-        ),
-    ],
-)
-def test_states_said_of_the_end(scene, text, expected):
-    assert read(scene, text) == goal(expected)
