@@ -69,6 +69,9 @@ class Serve:
 class Lift:
     thing: str
     hands: tuple[str, ...] | None  # None: the hand of the thing's side, both if bulky
+    # "take the blue cup": held only if nothing else is asked of it ("take the blue cup and
+    # pour it into the yellow one" pours, and leaves nothing held)
+    weak: bool = False
 
 
 @dataclass(frozen=True)
@@ -112,6 +115,11 @@ def _later_wins(requests: Sequence[Request], sw: SceneWords) -> list[Request]:
     a thing somewhere an earlier one cannot also hold, the later one is meant."""
     kept: list[Request] = []
     for r in requests:
+        if isinstance(r, Lift):  # "grab the cup and hold it with the left hand"
+            held = [k for k in kept if isinstance(k, Lift) and k.thing == r.thing]
+            if held and r.hands is None:
+                continue  # "hold it with your right hand and keep holding it"
+            kept = [k for k in kept if k not in held]
         if isinstance(r, _PLACING):
             new = _placing_atoms(r, sw)
             kept = [
@@ -155,15 +163,34 @@ def _clash(atoms: set[Atom], thing: str, sw: SceneWords) -> bool:
 
 
 def _settled(requests: Sequence[Request]) -> list[Request]:
-    """A served thing is held already ('give the cup to the person, holding it'); what the
-    person wants is served only when nothing else is."""
+    """A served thing is held already ('give the cup to the person, holding it'); a block
+    picked up to be stacked is let go on the pile ('grab the red block and put it on the
+    tray'); what the person wants is served only when nothing else is."""
     served = {r.thing for r in requests if isinstance(r, Serve)}
-    kept = [r for r in requests if not (isinstance(r, Lift) and r.thing in served)]
+    piled = {b for r in requests if isinstance(r, Tower) for b in r.pile.blocks}
+    used = {n for r in requests if not isinstance(r, Lift) for n in _things_of(r)}
+    kept = [
+        r
+        for r in requests
+        if not (isinstance(r, Lift) and (r.thing in served | piled or (r.weak and r.thing in used)))
+    ]
     return [
         Serve(r.thing) if isinstance(r, Wanted) else r
         for r in kept
         if not (isinstance(r, Wanted) and served)
     ]
+
+
+def _things_of(r: Request) -> set[str]:
+    if isinstance(r, Tower):
+        return set(r.pile.blocks)
+    if isinstance(r, Fill):
+        return {n for n in (r.target, r.source) if n}
+    if isinstance(r, PutIn):
+        return {r.thing, r.container}
+    if isinstance(r, PutOn):
+        return {r.thing, r.support}
+    return {r.thing}
 
 
 def _atoms(r: Request, sw: SceneWords) -> list[Atom]:

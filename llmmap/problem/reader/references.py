@@ -38,6 +38,15 @@ class Ref:
     words: tuple[str, ...]  # the words that said it, for messages
     plural: bool = False
     pronoun: bool = False  # said as "it" or "them"
+    count: int | None = None  # how many the words said ("two blocks"), if they said
+
+    def check_count(self) -> None:
+        """'Put two blocks on the tray' where the scene has four: say which."""
+        if self.count is not None and self.count != len(self.names):
+            raise TranslationError(
+                f"'{self.text}': the scene has {len(self.names)} that fit "
+                f"({listing(self.names)}); say which {self.count}"
+            )
 
     @property
     def text(self) -> str:
@@ -135,13 +144,39 @@ def singular(word: str, nouns: frozenset[str]) -> str | None:
 # ---- the chunker ------------------------------------------------------------------------
 
 
+@dataclass
+class Named:
+    """The objects named so far, in order, and in groups said together ('X and Y')."""
+
+    names: list[str]
+    groups: list[list[str]]
+
+    def add(self, names: Sequence[str], joined: bool) -> None:
+        self.names += names
+        if joined and self.groups:
+            self.groups[-1] += names
+        else:
+            self.groups.append(list(names))
+
+    def other_of_group(self) -> str | None:
+        """'Put X and Y on the tray, then black on X and blue on the other one': of the last
+        group of several before the one being said, the one not named since."""
+        for k in range(len(self.groups) - 2, -1, -1):
+            if len(self.groups[k]) > 1:
+                since = {n for g in self.groups[k + 1 :] for n in g}
+                left = [n for n in self.groups[k] if n not in since]
+                return left[0] if len(left) == 1 else None
+        return None
+
+
 def chunk(words: Sequence[str], sw: SceneWords) -> list[Item]:
     """Replace every phrase that names something by its Ref; other words stay words."""
     items: list[Item] = []
-    mentioned: list[str] = []
+    named = Named([], [])
+    last_object = -1
     i = 0
     while i < len(words):
-        found = _match(words, i, sw, mentioned)
+        found = _match(words, i, sw, named)
         if found is None:
             _refuse_unknown_adjective(words, i, sw)
             items.append(words[i])
@@ -150,19 +185,21 @@ def chunk(words: Sequence[str], sw: SceneWords) -> list[Item]:
         ref, i = found
         items.append(ref)
         if ref.kind is RefKind.OBJECT:
-            mentioned += ref.names
+            between = items[last_object + 1 : -1]
+            named.add(ref.names, bool(between) and set(between) <= {",", "and", "or"})
+            last_object = len(items) - 1
     return items
 
 
 Match = tuple[Ref, int] | None
 
 
-def _match(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+def _match(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
     for matcher in (_hands, _person, _home, _water, _pronoun):
         found = matcher(words, i)
         if found:
             return found
-    found = _object(words, i, sw, mentioned)
+    found = _other_side(words, i, sw, named) or _object(words, i, sw, named)
     if found:
         return found
     point, area = _point(words, i, sw), _area(words, i)
@@ -188,18 +225,51 @@ def _hands(words: Sequence[str], i: int) -> Match:
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
     noun = _at(words, j + 1)
+    if which in ("each", "either") and noun in ("hand", "arm"):
+        return Ref(RefKind.HANDS, (), tuple(words[i : j + 2])), j + 2  # each its own side's
+    with_the = words[i : i + 1] in (["with"], ["using"]) and words[j - 1 : j] == ["the"]
+    if hands and (words[j - 1 : j] == ["your"] or with_the) and not noun.isalpha():
+        return Ref(RefKind.HANDS, hands, tuple(words[i : j + 1])), j + 1  # "in your right"
     if hands is None or noun not in ("hand", "hands", "arm", "arms", "handed"):
         return None
     if _at(words, j + 2) == "side":  # "the left hand side" is an area
         return None
+    if singular(_at(words, j + 2), W.THING_NOUNS | W.GENERIC_NOUNS | {"one"}):
+        return None  # "the right-hand cup" is the cup on the right
     return Ref(RefKind.HANDS, hands, tuple(words[i : j + 2])), j + 2
 
 
 def _person(words: Sequence[str], i: int) -> Match:
     j = _skip(words, i, W.DETERMINERS)
-    if _at(words, j) in W.PERSON_WORDS:
-        return Ref(RefKind.PERSON, (), tuple(words[i : j + 1])), j + 1
-    return None
+    if singular(_at(words, j), W.PERSON_WORDS) is None and _at(words, j) != "people":
+        return None
+    end = _where_person_is(words, j + 1)
+    return Ref(RefKind.PERSON, (), tuple(words[i:end])), end
+
+
+_PERSON_PLACES = (
+    ("in", "front", "of"),
+    ("on", "the", "other", "side", "of"),
+    ("across", "from"),
+    ("across",),
+    ("opposite",),
+    ("at",),
+    ("by",),
+)
+_PERSON_POSES = W.word_set("sitting seated standing waiting who that is s")
+
+
+def _where_person_is(words: Sequence[str], k: int) -> int:
+    """'the guy sitting at the table', 'the lady in front of the robot': all one person."""
+    j = _skip(words, k, _PERSON_POSES)
+    for place in _PERSON_PLACES:
+        if tuple(words[j : j + len(place)]) == place:
+            m = _skip(words, j + len(place), W.word_set("the us me you"))
+            if _at(words, m) in ("table", "robot"):
+                return m + 1
+            if m > j + len(place) and words[m - 1] in ("us", "me", "you"):
+                return m
+    return k
 
 
 _HOME_NOUNS = W.word_set("spot place position location start")
@@ -232,10 +302,39 @@ def _pronoun(words: Sequence[str], i: int) -> Match:
     return None
 
 
+_OPPOSITE = {"left_area": "right_area", "right_area": "left_area"}
+_DIRECTIONS = {
+    "leftwards": "left_area",
+    "leftward": "left_area",
+    "rightwards": "right_area",
+    "rightward": "right_area",
+}
+
+
+def _other_side(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
+    """'move the red block to the other side (of the table)': the side it is not on."""
+    j = _skip(words, i, W.word_set("the"))
+    if _at(words, j) not in ("other", "opposite") or _at(words, j + 1) not in W.SIDE_WORDS:
+        return None
+    end = j + 2 + 3 * (words[j + 2 : j + 5] == ["of", "the", "table"])
+    if not named.names or sw.area[named.names[-1]] not in _OPPOSITE:
+        raise TranslationError(
+            f"'{' '.join(words[i:end])}': say which side (the thing named last is in the middle)"
+        )
+    area = _OPPOSITE[sw.area[named.names[-1]]]
+    return Ref(RefKind.AREA, (area,), tuple(words[i:end])), end
+
+
 def _area(words: Sequence[str], i: int) -> Match:
-    """'the left', 'the right side', 'the middle of the table', 'left_area'."""
+    """'the left', 'the right side', 'the middle of the table', 'left_area', 'leftwards',
+    'move it left'."""
     if _at(words, i) in ("left_area", "right_area", "overlap_area"):
         return Ref(RefKind.AREA, (words[i],), (words[i],)), i + 1
+    if _at(words, i) in _DIRECTIONS:
+        return Ref(RefKind.AREA, (_DIRECTIONS[words[i]],), (words[i],)), i + 1
+    bare = _at(words, i) in ("left", "right") and not _at(words, i + 1).isalpha()
+    if bare and i > 0 and words[i - 1] not in ("the", "your", "his", "her", "its", "my"):
+        return Ref(RefKind.AREA, (W.AREA_WORDS[words[i]],), (words[i],)), i + 1  # "move it left"
     j = i + 1 if _at(words, i) == "the" else i
     area = W.AREA_WORDS.get(_at(words, j))
     if area is None:
@@ -347,21 +446,27 @@ class _Phrase:
     other: bool = False
     plural: bool = False
     head: str = ""
+    water: bool | None = None  # "the full cup", "the cup with water", "the empty one"
+    size: str | None = None  # "big" or "small": the scene says only which things are bulky
+    colour_end: int = 0  # just after the colour word
+    count: int | None = None  # "two blocks"
 
 
-def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) -> Match:
+def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
     """[determiners] [colour, 'other', side, size words] noun | name | a bare colour."""
     if words[i] in sw.names and words[i] not in sw.point_phrases:
         return Ref(RefKind.OBJECT, (words[i],), (words[i],)), i + 1
     ph = _Phrase(start=i)
     j = i
     while _at(words, j) in W.DETERMINERS:
-        ph.plural |= words[j] in ("both", "all", "these", "those", "their")
+        ph.plural |= words[j] in ("both", "all", "these", "those", "their", "every", "each")
         j += 1
     j = _modifiers(words, j, sw, ph)
     word = _at(words, j)
+    if word in _REST and j > i:
+        return _rest(words, i, j + 1, sw, named)
     noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
-    if noun is None and word in ("one", "ones") and (ph.colour or ph.other):
+    if noun is None and word in ("one", "ones") and _one_is_said(words, j + 1, ph):
         noun = "one"
     compound = singular(_at(words, j + 1), sw.all_nouns)
     if noun is not None and noun != "one" and compound is not None:
@@ -377,35 +482,90 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, mentioned: list[str]) 
             or word in W.POINT_KIND_WORDS
         ):
             return None
-        end, noun = j, ""  # a bare colour: "stack red on blue"
+        end, noun = ph.colour_end, ""  # a bare colour: "stack red on blue" ("purple next to")
     else:
         end = j + 1
         ph.plural |= word != noun and word != "one" or noun in W.MASS_NOUNS
     ph.head = noun
     try:
-        names, end = _candidates(words, end, sw, ph, mentioned)
+        names, end = _candidates(words, end, sw, ph, named)
     except TranslationError:
         if noun == "one" and ph.other and not ph.colour:
             return None  # "another one" may start another pile, not name a thing
         raise
-    return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1), end
+    ref = Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=len(names) > 1, count=ph.count)
+    return ref, end
+
+
+_REST = W.word_set("rest others remainder")
+
+
+def _rest(words: Sequence[str], i: int, end: int, sw: SceneWords, named: Named) -> Match:
+    """'the rest (of the blocks)', 'the others': the things of that kind not named yet."""
+    noun = None
+    if _at(words, end) == "of":
+        k = _skip(words, end + 1, W.DETERMINERS)
+        noun = singular(_at(words, k), sw.all_nouns | W.GENERIC_NOUNS)
+        end = k + 1 if noun or _at(words, k) == "them" else end
+    objects = [o for o in sw.scene.objects if o.name not in named.names]
+    if noun and noun not in W.GENERIC_NOUNS:
+        objects = [o for o in objects if noun in sw.nouns[o.name]]
+    elif named.names:
+        objects = [o for o in objects if o.kind == sw.obj(named.names[-1]).kind]
+    text = " ".join(words[i:end])
+    if not objects:
+        raise TranslationError(f"'{text}' names nothing: everything of that kind is named already")
+    names = tuple(o.name for o in objects)
+    return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=True), end
+
+
+def _one_is_said(words: Sequence[str], after: int, ph: _Phrase) -> bool:
+    """'the blue one', 'the empty one', 'the one in the middle', 'the one with water'."""
+    if ph.colour or ph.other or ph.side or ph.water is not None or ph.size:
+        return True
+    return _area_after(words, after) is not None or _water_after(words, after) is not None
 
 
 def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int:
     while j < len(words):
         w = words[j]
         if w in sw.colours and ph.colour is None:
-            ph.colour = w
+            ph.colour, ph.colour_end = w, j + 1
         elif w in ("other", "another"):
             ph.other = True
-        elif w in ("left", "right", "middle") and sw.is_object_noun(_at(words, j + 1)):
+        elif w in ("remaining", "leftover"):
+            ph.other = ph.plural = True
+        elif w in ("left", "right", "middle") and _names_thing(words, j + 1, sw):
             ph.side = W.AREA_WORDS[w]
+            j += 1 if _at(words, j + 1) in ("hand", "most") else 0  # "the right-hand cup"
+        elif w in _SIDE_MOST:
+            ph.side = _SIDE_MOST[w]
+        elif w in _WATER_ADJECTIVES:
+            ph.water = _WATER_ADJECTIVES[w]
+        elif w in _SIZES:
+            ph.size = _SIZES[w]
         elif w in W.NUMBER_WORDS - {"one"}:
-            ph.plural = True
+            ph.plural, ph.count = True, _NUMBERS.index(w) + 1
         elif w not in W.MODIFIERS or w in ("of", "water"):
             break
         j += 1
     return j
+
+
+_NUMBERS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+_SIDE_MOST = {"leftmost": "left_area", "rightmost": "right_area", "central": "overlap_area"}
+_WATER_ADJECTIVES = {"full": True, "filled": True, "wet": True, "empty": False, "dry": False}
+_SIZES = {
+    **dict.fromkeys(("big", "large", "huge", "bigger", "larger", "biggest", "largest"), "big"),
+    **dict.fromkeys(("small", "little", "tiny", "smaller", "smallest"), "small"),
+}
+
+
+def _names_thing(words: Sequence[str], j: int, sw: SceneWords) -> bool:
+    """Whether a thing's noun follows: 'cup', 'one', 'hand cup' (right-hand), 'most block'."""
+    if _at(words, j) in ("hand", "most"):
+        j += 1
+    return sw.is_object_noun(_at(words, j)) or _at(words, j) == "one"
 
 
 def _first_content(words: Sequence[str], i: int, j: int) -> int:
@@ -414,25 +574,17 @@ def _first_content(words: Sequence[str], i: int, j: int) -> int:
 
 
 def _candidates(
-    words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, mentioned: list[str]
+    words: Sequence[str], end: int, sw: SceneWords, ph: _Phrase, named: Named
 ) -> tuple[tuple[str, ...], int]:
-    """The objects the phrase fits, narrowed by an area after it when it fits several."""
+    """The objects the phrase fits, narrowed by water or an area said after it when it fits
+    several, then by size."""
     text = " ".join(words[_first_content(words, ph.start, end) : end])
-    objects = list(sw.scene.objects)
-    if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
-        objects = [o for o in objects if ph.head in sw.nouns[o.name]]
-    if ph.head == "one" and ph.other and mentioned:
-        objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind]
-    if ph.colour:
-        coloured = [o for o in objects if o.color == ph.colour]
-        if not coloured:
-            raise _missing(text, ph.head or ph.colour, sw)
-        objects = coloured
-    if ph.other:
-        objects = [o for o in objects if o.name not in mentioned] or objects
-    if ph.side:
-        objects = [o for o in objects if sw.area[o.name] == ph.side]
-    names = tuple(o.name for o in objects)
+    names = tuple(o.name for o in _fitting(sw, ph, text, named))
+    water = _water_after(words, end) if len(names) > 1 and not _fills(words, ph.start) else None
+    if water is not None:
+        wet, end = water
+        names = tuple(n for n in names if _is_wet(sw.obj(n), wet))
+        text = " ".join(words[_first_content(words, ph.start, end) : end])
     qualified = _area_after(words, end) if len(names) > 1 else None
     if qualified and ph.plural and _at(words, qualified[1]) not in W.DESTINATION_PREPS:
         qualified = None  # "put the cups on the left": where to, unless a place follows
@@ -442,6 +594,8 @@ def _candidates(
         text = " ".join(words[_first_content(words, ph.start, end) : end])
     if not names:
         raise _missing(text, ph.head, sw)
+    if len(names) > 1 and ph.size and not ph.plural:
+        names = _by_size(names, sw, ph.size, text)
     if len(names) > 1 and not ph.plural:
         raise TranslationError(
             f"'{text}' could mean {listing(names, 'or')}; say which (by colour, name or side)"
@@ -449,8 +603,87 @@ def _candidates(
     return names, end
 
 
+def _fitting(sw: SceneWords, ph: _Phrase, text: str, named: Named) -> list[SceneObject]:
+    mentioned = named.names
+    """The objects the words before the noun, and the noun, fit."""
+    objects = list(sw.scene.objects)
+    if ph.head not in {"", "one"} | W.GENERIC_NOUNS:
+        objects = [o for o in objects if ph.head in sw.nouns[o.name]]
+    if ph.colour:
+        coloured = [o for o in objects if o.color == ph.colour]
+        if not coloured:
+            raise _missing(text, ph.head or ph.colour, sw)
+        objects = coloured
+    if ph.other and ph.plural:  # "the other blocks", "the remaining cups"
+        objects = [o for o in objects if o.name not in named.names]
+    elif ph.other:
+        objects = _other(objects, named)
+    if ph.side:
+        objects = [o for o in objects if sw.area[o.name] == ph.side]
+    if ph.water is not None:
+        objects = [o for o in objects if _is_wet(o, ph.water)]
+    if ph.head == "one" and mentioned:  # "the blue one": of the kind just named, if any
+        objects = [o for o in objects if o.kind == sw.obj(mentioned[-1]).kind] or objects
+    return objects
+
+
+def _other(objects: list[SceneObject], named: Named) -> list[SceneObject]:
+    """'The other cup': the one not named yet, or the one of a pair not named since."""
+    rest = named.other_of_group()
+    paired = [o for o in objects if o.name == rest]
+    return paired or [o for o in objects if o.name not in named.names] or objects
+
+
+def _is_wet(o: SceneObject, wet: bool) -> bool:
+    """Full: holds water; empty: a container without."""
+    return o.has_water if wet else o.container and not o.has_water
+
+
+def _by_size(names: tuple[str, ...], sw: SceneWords, size: str, text: str) -> tuple[str, ...]:
+    """Big is bulky, small is not: the only size a scene records."""
+    bulky = [n for n in names if sw.obj(n).bulky]
+    chosen = bulky if size == "big" else [n for n in names if n not in bulky]
+    if chosen and len(chosen) < len(names):
+        return tuple(chosen)
+    raise TranslationError(
+        f"'{text}': the scene does not say which of {listing(names)} is {size} (it records only "
+        "which things are bulky); say which by colour, name or side"
+    )
+
+
+_WATER_WORDS_AFTER = W.word_set(
+    "that which is s has have contains containing holding with without no some of full filled "
+    "empty water the"
+)
+
+
+def _water_after(words: Sequence[str], end: int) -> tuple[bool, int] | None:
+    """'with water (in it)', 'full of water', 'that has no water', 'which is empty'."""
+    k = end
+    while _at(words, k) in _WATER_WORDS_AFTER:
+        k += 1
+    said = set(words[end:k])
+    if not ("water" in said or said & {"full", "filled", "empty"} and said & {"is", "s"}):
+        return None
+    if words[k : k + 2] == ["in", "it"]:
+        k += 2
+    return not said & {"no", "without", "empty"}, k
+
+
+def _fills(words: Sequence[str], start: int) -> bool:
+    """'fill the cup with water': the water is what is poured, not which cup."""
+    k = start - 1 if _at(words, start - 1) == "up" else start
+    return k > 0 and words[k - 1] in W.FILL_VERBS
+
+
+_RELATIVE = W.word_set("that which is are s sits sitting stands standing lies lying located")
+
+
 def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:
-    """'on the left', 'in the middle', 'from the right side' right after a noun."""
+    """'on the left', 'in the middle', 'from the right side', 'that is on the left' right
+    after a noun."""
+    if _at(words, end) in ("that", "which", "sitting", "standing", "lying", "located"):
+        end = _skip(words, end, _RELATIVE)
     if _at(words, end) not in ("on", "in", "at", "from"):
         return None
     found = _area(words, end + 1)
@@ -487,13 +720,18 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
     groups: list[tuple[str, ...]] = []
     last_object = -1
     clause_start = 0  # how many singles were named before this clause began
-    for item in items:
+    for k, item in enumerate(items):
         if isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS):
             clause_start = len(singles)
         if isinstance(item, Ref) and item.kind in (RefKind.PRONOUN, RefKind.HOME, RefKind.WATER):
             # "put the banana in it": it is not the banana, named in the same clause
             earlier = singles[:clause_start] or singles
-            item = _resolved(item, earlier, groups)
+            if item.kind is RefKind.PRONOUN and not item.plural:
+                earlier = _after_pour(items, k, earlier, sw) or _foreground(earlier, items)
+            if item.kind is RefKind.PRONOUN and item.plural and not groups:
+                item = _all_of_them(items, k, item, sw)
+            if item.kind is not RefKind.OBJECT:
+                item = _resolved(item, earlier, groups)
         if isinstance(item, Ref) and item.kind is RefKind.OBJECT:
             between = out[last_object + 1 :]
             if last_object >= 0 and between and all(w in (",", "and", "or") for w in between):
@@ -509,6 +747,68 @@ def resolve_pronouns(items: Sequence[Item], sw: SceneWords) -> list[Item]:
             last_object = len(out)
         out.append(item)
     return out
+
+
+_SOURCE_WORDS = W.word_set("from using of")
+_TIDY_WORDS = W.STORE_VERBS | W.BACK_WORDS
+
+
+def _after_pour(items: Sequence[Item], k: int, singles: list[Ref], sw: SceneWords) -> list[Ref]:
+    """'Pour the blue cup into the yellow one, then put it away': after a pour, 'it' that is
+    put away or back is the cup poured from; 'it' that is served is the cup poured into."""
+    before = [w for w in items[:k] if isinstance(w, str)]
+    if not any(w in W.POUR_VERBS | W.FILL_VERBS for w in before):
+        return []
+    clause = _clause_around(items, k)
+    words = {w for w in clause if isinstance(w, str)}
+    store = sw.scene.points_of(PointKind.STORE)
+    tidies = bool(words & _TIDY_WORDS) or any(
+        isinstance(r, Ref) and r.kind is RefKind.POINT and {p.name for p in store} & set(r.names)
+        for r in clause
+    )
+    serves = bool(words & W.SERVE_VERBS) or any(
+        isinstance(r, Ref) and r.kind is RefKind.PERSON for r in clause
+    )
+    if tidies == serves:
+        return []
+    cups = [r for r in singles if len(r.names) == 1 and sw.obj(r.names[0]).container]
+    wanted = [r for r in cups if sw.obj(r.names[0]).has_water == tidies]
+    return wanted[-1:]
+
+
+def _all_of_them(items: Sequence[Item], k: int, ref: Ref, sw: SceneWords) -> Ref:
+    """'Stack them all on the tray: ...' with nothing named before: every thing that can be
+    moved into place (not a container others go in)."""
+    said_all = items[k + 1 : k + 2] == ["all"] or items[max(0, k - 2) : k] == ["all", "of"]
+    things = [o.name for o in sw.scene.objects if not o.container]
+    if not said_all or not things:
+        return ref
+    return Ref(RefKind.OBJECT, tuple(things), ref.words, plural=True, pronoun=True)
+
+
+def _clause_around(items: Sequence[Item], k: int) -> list[Item]:
+    def is_break(item: Item) -> bool:
+        return isinstance(item, str) and (item in W.CLAUSE_BREAKS or item in W.SENTENCE_ENDS)
+
+    start = next((j + 1 for j in range(k - 1, -1, -1) if is_break(items[j])), 0)
+    end = next((j for j in range(k + 1, len(items)) if is_break(items[j])), len(items))
+    return list(items[start:end])
+
+
+def _foreground(singles: list[Ref], items: Sequence[Item]) -> list[Ref]:
+    """'Fill the yellow cup with the blue cup's water, then hand it over': 'it' is the thing
+    acted on, not one named as the source ('from the blue cup') or the owner of the water."""
+    position = {id(item): k for k, item in enumerate(items)}
+
+    def background(ref: Ref) -> bool:
+        k = position.get(id(ref), -1)
+        before = items[k - 1] if k > 0 else None
+        after = items[k + 1] if 0 <= k < len(items) - 1 else None
+        water_after = isinstance(after, Ref) and after.kind is RefKind.WATER
+        return water_after or (isinstance(before, str) and before in _SOURCE_WORDS)
+
+    kept = [r for r in singles if not background(r)]
+    return kept or singles
 
 
 def _resolved(ref: Ref, singles: list[Ref], groups: list[tuple[str, ...]]) -> Ref:
