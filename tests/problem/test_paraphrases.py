@@ -1,9 +1,12 @@
-"""The paraphrase fixture's expected goals are sound: well-formed over the scene and reachable.
+"""The paraphrase fixtures' expected goals are sound: well-formed over the scene and reachable.
 
-The fixture holds sentences written without reading the built-in reader's rules, each with the
-goal it means under issue 10's goal conventions. A wrong expectation would make the reader's
-score (benchmarks/reader.py) meaningless, so every goal is checked here against its scene and
-planned from the scene's initial state with the default planner."""
+Two fixtures hold sentences written, by two writers, without reading the built-in reader's
+rules, each with the goal it means under issue 10's goal conventions: `paraphrases.jsonl` (the
+development set, whose misses the reader was improved on) and `paraphrases_heldout.jsonl` (the
+held-out set, never shown to the reader's authors; never tune the reader to it). A wrong
+expectation would make the reader's score (benchmarks/reader.py) meaningless, so every goal is
+checked here against its scene and planned from the scene's initial state with the default
+planner."""
 
 import json
 from pathlib import Path
@@ -19,13 +22,27 @@ from llmmap.pipeline import DEFAULT_PLANNER
 from llmmap.plan.planners import get_planner
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.tasks.model import Task
-from llmmap.tasks.registry import generate
+from llmmap.tasks.registry import FAMILIES, generate
 
-FIXTURE = Path(__file__).parent / "fixtures" / "paraphrases.jsonl"
+FIXTURES = Path(__file__).parent / "fixtures"
+DEVELOPMENT = FIXTURES / "paraphrases.jsonl"
+HELD_OUT = FIXTURES / "paraphrases_heldout.jsonl"
 KINDS = {"stack", "pour", "serve", "store", "push", "lift", "on", "in", "area", "mixed"}
 FIELDS = {"task", "seed", "sentence", "goal", "kind"}
-ROWS = [json.loads(line) for line in FIXTURE.read_text().splitlines() if line.strip()]
-IDS = [f"{i + 1}-{row['task']}-{row['seed']}-{row['kind']}" for i, row in enumerate(ROWS)]
+PAPER_FAMILIES = {"servewater", "servefruit", "stackblock-4", "stackblock-5"}
+
+
+def load_rows(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+SETS = {"dev": load_rows(DEVELOPMENT), "heldout": load_rows(HELD_OUT)}
+ROWS = [row for rows in SETS.values() for row in rows]
+IDS = [
+    f"{name}{i + 1}-{row['task']}-{row['seed']}-{row['kind']}"
+    for name, rows in SETS.items()
+    for i, row in enumerate(rows)
+]
 
 
 def expected_task(row: dict) -> Task:
@@ -34,16 +51,17 @@ def expected_task(row: dict) -> Task:
     return task.model_copy(update={"instruction": row["sentence"], "goal_pddl": row["goal"]})
 
 
-def test_the_fixture_is_large_and_covers_every_kind():
-    assert len(ROWS) >= 60
-    assert {row["kind"] for row in ROWS} == KINDS
-    assert {row["task"] for row in ROWS} == {
-        "servewater",
-        "servefruit",
-        "stackblock-4",
-        "stackblock-5",
-    }
-    assert len({row["sentence"] for row in ROWS}) == len(ROWS), "a sentence is repeated"
+@pytest.mark.parametrize("name", SETS)
+def test_each_fixture_is_large_and_covers_every_kind(name):
+    rows = SETS[name]
+    assert len(rows) >= 60
+    assert {row["kind"] for row in rows} == KINDS
+    assert {row["task"] for row in rows} >= PAPER_FAMILIES
+    assert len({row["sentence"] for row in rows}) == len(rows), "a sentence is repeated"
+
+
+def test_the_held_out_set_also_covers_the_new_families():
+    assert {row["task"] for row in SETS["heldout"]} == set(FAMILIES)
 
 
 @pytest.mark.parametrize("row", ROWS, ids=IDS)
