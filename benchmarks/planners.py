@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -41,6 +42,7 @@ class Measurement(BaseModel):
     ok: bool
     error: str | None = None
     planner_s: float | None = None
+    cpu_s: float | None = None  # CPU seconds of this process and its children for the call
     wall_s: float
     makespan: int | None = None
     actions: int | None = None
@@ -53,6 +55,7 @@ def measure(task: Task, planner: str, timeout: float) -> Measurement:
     domain = bimanual_domain()
     problem = get_writer("builtin").write(task.scene, task.instruction, problem_name(task))
     start = time.perf_counter()
+    cpu_start = cpu_seconds()
     base = {"family": task.family, "seed": task.seed, "planner": planner}
     try:
         plan = get_planner(planner).solve(domain, problem, timeout)
@@ -61,12 +64,14 @@ def measure(task: Task, planner: str, timeout: float) -> Measurement:
             **base, ok=False, error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - start
         )
     wall = time.perf_counter() - start
+    cpu = cpu_seconds() - cpu_start
     report = validate(task, plan)
     return Measurement(
         **base,
         ok=report.success,
         error=None if report.success else str(report.failure),
         planner_s=plan.stats.planner_s,
+        cpu_s=cpu,
         wall_s=wall,
         makespan=plan.makespan,
         actions=len(plan.actions),
@@ -76,6 +81,14 @@ def measure(task: Task, planner: str, timeout: float) -> Measurement:
     )
 
 
+def cpu_seconds() -> float:
+    """CPU time of this process and its reaped children: on a shared machine it varies far
+    less than wall time.  The planners' child processes are reaped before they return."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def quantile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
@@ -83,9 +96,9 @@ def quantile(values: list[float], q: float) -> float:
 
 def summary_table(rows: list[Measurement], families: list[str], planners: list[str]) -> str:
     lines = [
-        "| family | planner | solved | planner s median | p90 | makespan mean | actions mean "
-        "| makespan proven minimal | actions proven fewest |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| family | planner | solved | planner s median | p90 | CPU s median | makespan mean "
+        "| actions mean | makespan proven minimal | actions proven fewest |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for family in families:
         for planner in planners:
@@ -96,12 +109,14 @@ def summary_table(rows: list[Measurement], families: list[str], planners: list[s
             times = [r.planner_s for r in ok if r.planner_s is not None]
             med = f"{statistics.median(times):.3f}" if times else "–"
             p90 = f"{quantile(times, 0.9):.3f}" if times else "–"
+            cpus = [r.cpu_s for r in ok if r.cpu_s is not None]
+            cpu = f"{statistics.median(cpus):.3f}" if cpus else "–"
             span = f"{statistics.mean(r.makespan for r in ok):.2f}" if ok else "–"
             acts = f"{statistics.mean(r.actions for r in ok):.1f}" if ok else "–"
             opt = sum(r.optimal for r in ok)
             fewest = sum(r.actions_minimal for r in ok)
             lines.append(
-                f"| {family} | {planner} | {len(ok)}/{len(cell)} | {med} | {p90} | "
+                f"| {family} | {planner} | {len(ok)}/{len(cell)} | {med} | {p90} | {cpu} | "
                 f"{span} | {acts} | {opt}/{len(cell)} | {fewest}/{len(cell)} |"
             )
     return "\n".join(lines)
@@ -149,20 +164,49 @@ def comparison_table(
     return "\n".join(lines)
 
 
-def cli_process_times(families: list[str], seeds: int) -> list[float]:
-    """Wall time of whole `llmmap plan` processes, Python start-up included."""
+class ProcessTime(BaseModel):
+    wall_s: float
+    cpu_s: float  # the process and everything it started
+
+
+def cli_process_times(families: list[str], seeds: int) -> list[ProcessTime]:
+    """Wall and CPU time of whole `llmmap plan` processes, Python start-up included."""
     times = []
     for family in families:
         for seed in range(seeds):
             start = time.perf_counter()
+            cpu_start = cpu_seconds()
             subprocess.run(
                 [sys.executable, "-m", "llmmap.cli", "plan", "--task", family, "--seed", str(seed)],
                 capture_output=True,
                 check=False,
                 timeout=300,
             )
-            times.append(time.perf_counter() - start)
+            times.append(
+                ProcessTime(wall_s=time.perf_counter() - start, cpu_s=cpu_seconds() - cpu_start)
+            )
     return times
+
+
+def differences(rows: list[Measurement], expected_file: str) -> list[str]:
+    """Name every instance whose makespan, action count or proofs differ from an earlier run's
+    JSON (e.g. one made on main before a change to the planner)."""
+    earlier = json.loads(Path(expected_file).read_text())
+    before = {
+        (r["family"], r["seed"], r["planner"]): r for r in earlier["rows"] + earlier["scaling"]
+    }
+    out = []
+    for r in rows:
+        old = before.get((r.family, r.seed, r.planner))
+        if old is None:
+            continue
+        for field in ("ok", "makespan", "actions", "optimal", "actions_minimal"):
+            if old[field] != getattr(r, field):
+                out.append(
+                    f"{r.family} seed {r.seed} {r.planner}: {field} {old[field]} -> "
+                    f"{getattr(r, field)}"
+                )
+    return out
 
 
 def main() -> int:
@@ -186,6 +230,12 @@ def main() -> int:
         help="seeds per family for the whole-process timing (0 to skip)",
     )
     parser.add_argument("--out", default="bench-planners.json")
+    parser.add_argument(
+        "--expect",
+        metavar="JSON",
+        help="an earlier run's JSON: list every instance whose makespan, actions or proofs "
+        "differ from it, and exit 1 if any does",
+    )
     args = parser.parse_args()
     planners = args.planners.split(",")
     families = args.families.split(",")
@@ -232,12 +282,21 @@ def main() -> int:
         print("\n## Scaling: StackBlock in 2 piles\n")
         print(summary_table(scaling, sizes, args.scaling_planners.split(",")))
     if process:
+        wall = [p.wall_s for p in process]
+        cpu = [p.cpu_s for p in process]
         print(
             f"\nWhole `llmmap plan` process (default planner, {len(process)} runs): median "
-            f"{statistics.median(process):.2f} s, p90 {quantile(process, 0.9):.2f} s"
+            f"{statistics.median(wall):.2f} s, p90 {quantile(wall, 0.9):.2f} s; CPU median "
+            f"{statistics.median(cpu):.2f} s"
         )
     save(args.out, machine, rows, scaling, process)
     print(f"\nwrote {args.out}", file=sys.stderr)
+    if args.expect:
+        changed = differences(rows + scaling, args.expect)
+        print(f"\n{len(changed)} differences from {args.expect}")
+        for line in changed:
+            print(f"- {line}")
+        return 1 if changed else 0
     return 0
 
 
@@ -246,14 +305,14 @@ def save(
     machine: str,
     rows: list[Measurement],
     scaling: list[Measurement],
-    process: list[float],
+    process: list[ProcessTime],
 ) -> None:
     """Write every measurement so far: a long run that stops early keeps what it measured."""
     data = {
         "machine": machine,
         "rows": [r.model_dump() for r in rows],
         "scaling": [r.model_dump() for r in scaling],
-        "process_s": process,
+        "process": [p.model_dump() for p in process],
     }
     tmp = Path(out + ".tmp")
     tmp.write_text(json.dumps(data, indent=1))
