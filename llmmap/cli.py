@@ -150,7 +150,9 @@ def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """Return the parser; for a `command` other than bench or report, those two are named
+    with their help only, which spares their imports."""
     from llmmap import __version__
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
 
@@ -214,15 +216,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
     p.set_defaults(run=cmd_validate)
 
-    from llmmap.evaluate.cli import add_commands
+    from llmmap.evaluate.cli import COMMANDS, add_command_names, add_commands
 
-    add_commands(sub)
+    if command is None or command in COMMANDS:
+        add_commands(sub)
+    else:
+        add_command_names(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    # The first word that is not an option names the command (the main parser has no option
+    # that takes a value).
+    command = next((w for w in words if not w.startswith("-")), None)
+    parser = build_parser(command)
+    args = parser.parse_args(words)
     try:
         return args.run(args)
     except LlmmapError as e:

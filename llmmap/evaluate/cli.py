@@ -82,6 +82,19 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+BENCH_HELP = "plan many seeded tasks with each method and model; record every verdict"
+REPORT_HELP = "tables and figures of a bench store: Markdown and a self-contained HTML page"
+COMMANDS = ("bench", "report")
+
+
+def add_command_names(subparsers: argparse._SubParsersAction) -> None:
+    """Register `bench` and `report` by name and help only, for a command line that runs
+    another command: their options need the bench module, whose import costs a plain
+    `llmmap plan` about a tenth of its start-up."""
+    subparsers.add_parser("bench", help=BENCH_HELP, add_help=False)
+    subparsers.add_parser("report", help=REPORT_HELP, add_help=False)
+
+
 def add_commands(subparsers: argparse._SubParsersAction) -> None:
     """Register `bench` and `report` on the main parser's subcommands."""
     from llmmap.evaluate.bench import METHODS
@@ -92,7 +105,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser(
         "bench",
-        help="plan many seeded tasks with each method and model; record every verdict",
+        help=BENCH_HELP,
         description="Plan seeds 0..N-1 of each family with each method and model, execute "
         "every plan against the true scene and goal, and append one record per instance to "
         "DIR/results.jsonl.",
@@ -165,10 +178,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     add_model_arguments(p)
     p.set_defaults(run=cmd_bench)
 
-    p = subparsers.add_parser(
-        "report",
-        help="tables and figures of a bench store: Markdown and a self-contained HTML page",
-    )
+    p = subparsers.add_parser("report", help=REPORT_HELP)
     p.add_argument("store", metavar="DIR", help="a bench's --out directory")
     p.add_argument(
         "-o", "--output", metavar="REPORT", help="folder for the report (default: DIR/report)"

@@ -7,8 +7,6 @@ import atexit
 import secrets
 import threading
 import time
-import urllib.error
-import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -89,6 +87,10 @@ class LocalServer:
         return box["server"]
 
     def _wait_ready(self, address: str) -> None:
+        # Imported here: every `llmmap` command reaches this module, few start a server.
+        import urllib.error
+        import urllib.request
+
         deadline = time.monotonic() + self.load_timeout
         while True:
             try:
