@@ -14,6 +14,7 @@ takes them out of the child's group; a group kill alone would leave Fast Downwar
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing
 import os
 import shutil
@@ -82,6 +83,8 @@ def _receive(reader: Connection) -> tuple[str, Any]:
 
 
 def _child_main(writer: Connection, workdir: str, fn: Callable[..., Any], args: tuple) -> None:
+    # What the child inherited stays alive until it exits: the collector need not visit it.
+    gc.freeze()
     _set_own_group(0)
     os.chdir(workdir)
     os.environ["TMPDIR"] = workdir

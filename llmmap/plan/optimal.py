@@ -48,6 +48,11 @@ HARD_MARGIN_S = 1.0
 FEWEST_SHARE = 0.5
 FEWEST_MIN_S = 0.5
 
+# What a search in a child process leaves for the process's exit to free: freeing clingo's
+# control and the grounded task took about 0.015 s of a 0.35 s StackBlock-5 plan, spent
+# before the answer went back.
+_LEFT_FOR_EXIT: list[object] = []
+
 
 class Outcome(Enum):
     SAT = "sat"
@@ -471,23 +476,38 @@ class StepPlanner:
         start = time.monotonic()
         soft = timeout - min(HARD_MARGIN_S, SOFT_SHARE * timeout)
         plan = run_with_deadline(
-            self.solve_here, domain, problem, soft, timeout, timeout=timeout, label=self.name
+            self._solve_in_child, domain, problem, soft, timeout, timeout=timeout, label=self.name
         )
         stats = plan.stats.model_copy(update={"planner_s": time.monotonic() - start})
         return plan.model_copy(update={"stats": stats})
 
+    def _solve_in_child(
+        self, domain: Domain, problem: Problem, timeout: float, limit: float
+    ) -> ParallelPlan:
+        return self.solve_here(domain, problem, timeout, limit, keep=_LEFT_FOR_EXIT)
+
     def solve_here(
-        self, domain: Domain, problem: Problem, timeout: float, limit: float | None = None
+        self,
+        domain: Domain,
+        problem: Problem,
+        timeout: float,
+        limit: float | None = None,
+        keep: list[object] | None = None,
     ) -> ParallelPlan:
         """Plan in this process, stopping by the time limit as far as clingo allows; `limit`
-        is the limit the caller set, for the message when no plan comes in time."""
+        is the limit the caller set, for the message when no plan comes in time.  The task
+        and the clingo control go to `keep` when given, instead of being freed on return."""
         start = time.monotonic()
         deadline = start + timeout
         prepared = prepare(domain, problem, self.max_horizon)
+        if keep is not None:
+            keep.append(prepared)
         if prepared.task.goal <= prepared.task.init:
             return plan_from_steps([], self._stats(start, True, 0, True))
         try:
             solver = StepSolver(prepared, self.sequential, self.options)
+            if keep is not None:
+                keep.append(solver)
             search = self._search(solver, prepared, deadline, timeout)
             steps = search.best
             # One action per step at the fewest steps is already the fewest actions.
