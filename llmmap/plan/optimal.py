@@ -454,7 +454,11 @@ class StepPlanner:
     Core-guided optimisation (`usc`) proved the fewest actions on StackBlock-5 in 0.01-0.2 s
     where branch-and-bound took up to 5 s.  clasp's `tweety` configuration was about 10 %
     faster than `jumpy` and the default on the stacking fixtures, within the noise of a
-    shared machine."""
+    shared machine.  Its restarts are replaced by the dynamic ones of clasp's `trendy`
+    configuration (`restarts`): proving barman pfile01-001's makespan 31 took 9-14 % less CPU
+    time in two paired runs (76 s against 89 s, 90 s against 98 s, the machine busy), and the
+    StackBlock-5 median was unchanged; `trendy` itself was faster on barman but about 8 %
+    slower on StackBlock-5."""
 
     name = "optimal"
     sequential = False
@@ -464,8 +468,11 @@ class StepPlanner:
         configuration: str = "tweety",
         max_horizon: int | None = None,
         fewest_share: float = FEWEST_SHARE,
+        restarts: str | None = "D,100,0.7",
     ) -> None:
         self.options = [f"--configuration={configuration}"]
+        if restarts is not None:
+            self.options.append(f"--restarts={restarts}")
         self.max_horizon = max_horizon
         self.fewest_share = fewest_share
 
