@@ -47,6 +47,7 @@ class Run(BaseModel):
     makespan: int | None = None
     actions: int | None = None
     makespan_optimal: bool = False
+    actions_minimal: bool = False
     lower_bound: int | None = None
     planner_s: float | None = None
     cpu_s: float  # this process and its reaped children, over the planner call
@@ -96,6 +97,7 @@ def run(folder: Path, name: str, timeout: float) -> Run:
         makespan=plan.makespan,
         actions=len(plan.actions),
         makespan_optimal=plan.stats.makespan_optimal,
+        actions_minimal=plan.stats.actions_minimal,
         lower_bound=plan.stats.makespan_lower_bound,
         planner_s=plan.stats.planner_s,
         cpu_s=cpu_seconds() - start,
@@ -115,7 +117,10 @@ def main() -> int:
         runs.append(run(args.dir, name, args.timeout))
         r = runs[-1]
         proven = "proven minimal" if r.makespan_optimal else f"not proven (>= {r.lower_bound})"
-        outcome = f"makespan {r.makespan} {proven}, {r.actions} actions" if r.ok else r.error
+        fewest = " (fewest proven)" if r.actions_minimal else ""
+        outcome = f"makespan {r.makespan} {proven}, {r.actions} actions{fewest}"
+        if not r.ok:
+            outcome = str(r.error)
         print(
             f"{name}: {outcome}; planner {r.planner_s or time.perf_counter() - started:.1f} s, "
             f"CPU {r.cpu_s:.1f} s, timeout {args.timeout:g} s"
