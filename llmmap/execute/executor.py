@@ -6,7 +6,9 @@ The rules, each checked at every step:
 3. a hand does at most one action per step, and a joint skill occupies both hands;
 4. every precondition holds at the start of the step;
 5. two actions of one step do not interfere: neither deletes what the other needs or adds;
-6. after the last step the true goal holds.
+6. after the last step the true goal holds;
+7. `arms-cross` (under the `safe` rule, llmmap.plan.parallel): two hands working in one step
+   keep their working positions apart along y, in mount order, by the clearance.
 The plan's `order` edges must also point forward in time.
 """
 
@@ -18,6 +20,7 @@ from llmmap.errors import PddlError
 from llmmap.pddl.grounding import GroundAction, apply_step, instantiate
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.model import ParallelPlan
+from llmmap.plan.parallel import FREE, ParallelRule
 from llmmap.scene.model import Frozen
 
 
@@ -65,8 +68,10 @@ def execute(
     init: frozenset[Atom],
     goal: Sequence[Atom],
     plan: ParallelPlan,
+    rule: ParallelRule = FREE,
 ) -> ExecutionReport:
-    """Execute the plan against the true initial state and check the true goal."""
+    """Execute the plan against the true initial state and check the true goal; `rule` says
+    whether the arms must also stay apart."""
     state = init
     count = 0
     numbered = list(plan.numbered())
@@ -157,6 +162,18 @@ def execute(
                         reason=f"interferes with {other} in the same step over "
                         + " ".join(map(str, clash)),
                     )
+        crossing = rule.crossing(ground, state)
+        if crossing is not None:
+            return _fail(
+                t,
+                count,
+                state,
+                rule="arms-cross",
+                step=t,
+                hand=crossing.upper.hand,
+                action=crossing.upper.action,
+                reason=str(crossing),
+            )
         state = apply_step(state, ground)
         count += len(ground)
     unmet_goal = sorted(set(goal) - state)
@@ -177,9 +194,11 @@ def execute(
     )
 
 
-def execute_problem(domain: Domain, problem: Problem, plan: ParallelPlan) -> ExecutionReport:
+def execute_problem(
+    domain: Domain, problem: Problem, plan: ParallelPlan, rule: ParallelRule = FREE
+) -> ExecutionReport:
     """Execute the plan from a PDDL problem's initial state and check the problem's goal."""
-    return execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan)
+    return execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan, rule)
 
 
 def _hand(action: GroundAction) -> str | None:

@@ -9,6 +9,7 @@ from llmmap.pddl.check import atom_errors
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_goal
 from llmmap.plan.model import ParallelPlan
+from llmmap.plan.parallel import DEFAULT_MODE, ParallelMode, ParallelRule
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.scene.model import Frozen
 from llmmap.tasks.model import Task
@@ -34,7 +35,11 @@ def ground_truth(task: Task) -> GroundTruth:
     return GroundTruth(objects=objects, init=initial_atoms(task.scene), goal=goal)
 
 
-def validate(task: Task, plan: ParallelPlan) -> ExecutionReport:
-    """Execute the plan from the task's true initial state and check its true goal."""
+def validate(
+    task: Task, plan: ParallelPlan, parallel: ParallelMode = DEFAULT_MODE
+) -> ExecutionReport:
+    """Execute the plan from the task's true initial state and check its true goal; under
+    `safe` the arms must also stay apart in the task's scene."""
     truth = ground_truth(task)
-    return execute(bimanual_domain(), truth.objects, truth.init, truth.goal, plan)
+    rule = ParallelRule.from_scene(task.scene, parallel)
+    return execute(bimanual_domain(), truth.objects, truth.init, truth.goal, plan, rule)

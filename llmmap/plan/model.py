@@ -30,6 +30,9 @@ class PlanStats(Frozen):
     # Whether no plan of this makespan has fewer actions (proven by the optimal planners only).
     actions_minimal: bool = False
     sequential_length: int | None = None  # the sequential plan's length, where one was deordered
+    # The step rule the planner kept (llmmap.plan.parallel): plans written before the option
+    # existed followed the paper's free semantics.
+    parallel: Literal["safe", "free"] = "free"
 
 
 class ParallelPlan(Frozen):

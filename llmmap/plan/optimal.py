@@ -7,7 +7,8 @@ actions one hand must do: llmmap.plan.landmarks) and grows by one step at a time
 multi-shot clingo control, the goal switched on only at the horizon asked for, so the first
 satisfiable horizon is the minimal number of parallel steps.  At that horizon a second call
 minimises the number of actions.  With one action per step the same search gives the fewest
-actions (the LLM+P ablation).
+actions (the LLM+P ablation).  Under the `safe` step rule (llmmap.plan.parallel) `arms.lp`
+adds the arms-cross constraint, so the makespan found is the minimal one under that rule.
 """
 
 from __future__ import annotations
@@ -25,11 +26,13 @@ import clingo
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
 from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground
 from llmmap.pddl.model import Atom, Domain, Problem
+from llmmap.plan.arms import ARMS_PROGRAM, arm_facts
 from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.invariants import FactGroup, prune
 from llmmap.plan.landmarks import busiest_hand, fewest_actions, landmarks
 from llmmap.plan.model import ParallelPlan, PlanStats
 from llmmap.plan.mutex import PairReach, pair_reach
+from llmmap.plan.parallel import FREE, ParallelRule
 from llmmap.plan.partial_order import plan_from_steps
 from llmmap.plan.relaxed import relaxed_layers
 
@@ -252,11 +255,12 @@ class Encoding:
 
     facts: str
     classes: tuple[ActionClass, ...]
+    arms: bool = False  # whether the facts keep the arms apart, for `arms.lp`
 
 
-def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
+def encode(prepared: Prepared, sequential: bool = False, rule: ParallelRule = FREE) -> Encoding:
     """Return the task as facts for `steps.lp`, with facts, classes and actions numbered; one
-    action per step needs no interference facts."""
+    action per step needs no interference facts, nor arms kept apart."""
     task = prepared.task
     fluents = sorted(_fluents(task))
     num = {f: i for i, f in enumerate(fluents)}
@@ -271,6 +275,8 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
             clash_facts += [f"{name}({k},{c})." for k in whole]
             clash_facts += [f"{name}m({i},{c})." for i in lone]
             watched.update(lone)
+    arms = arm_facts(task, classes, num, hands, FREE if sequential else rule)
+    watched.update(arms.members)
     conjunctions: dict[frozenset[Atom], int] = {}
     alternatives: dict[frozenset[int], int] = {}
     out: list[str] = []
@@ -294,6 +300,7 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
     for options, a in alternatives.items():
         out += [f"opt({a},{j})." for j in sorted(options)]
     out += clash_facts
+    out += arms.facts
     out += [f"init({num[f]})." for f in task.init if f in num]
     out += [f"goal({num[f]})." for f in task.goal if f in num]
     out += [f"mutex({num[p]},{num[q]})." for p, q in prepared.mutexes]
@@ -301,7 +308,7 @@ def encode(prepared: Prepared, sequential: bool = False) -> Encoding:
         out += [f"in({g},{num[f]})." for f in group.facts if f in num]
         if group.exactly_one:
             out.append(f"eo({g}).")
-    return Encoding("\n".join(out), classes)
+    return Encoding("\n".join(out), classes, bool(arms.facts))
 
 
 def _clash_parts(
@@ -324,15 +331,23 @@ def _clash_parts(
 class StepSolver:
     """One multi-shot clingo control over a task, grounded one step further when asked."""
 
-    def __init__(self, prepared: Prepared, sequential: bool, options: Sequence[str]) -> None:
+    def __init__(
+        self,
+        prepared: Prepared,
+        sequential: bool,
+        options: Sequence[str],
+        rule: ParallelRule = FREE,
+    ) -> None:
         self.actions = prepared.task.actions
         self.sequential = sequential
         self.ctl = clingo.Control([*options, "--warn=none"])
-        encoding = encode(prepared, sequential)
+        encoding = encode(prepared, sequential, rule)
         self.classes = encoding.classes
         self.init = prepared.task.init
         self.ctl.add("base", [], encoding.facts)
         self.ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
+        if encoding.arms:
+            self.ctl.add("base", [], files("llmmap.plan").joinpath(ARMS_PROGRAM).read_text())
         self.ctl.ground([("base", []), ("check", [clingo.Number(0)])])
         self.ctl.assign_external(_external("query", 0), None)
         self.grounded = 0
@@ -464,30 +479,38 @@ class StepPlanner:
         self.max_horizon = max_horizon
         self.fewest_share = fewest_share
 
-    def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
+    def solve(
+        self, domain: Domain, problem: Problem, timeout: float, rule: ParallelRule = FREE
+    ) -> ParallelPlan:
         """Plan in a child process killed at the time limit: clingo's grounding cannot be
         interrupted, and a fresh process keeps no state from earlier calls (which slowed
         later calls by about 20 % in one long-running process)."""
         start = time.monotonic()
         soft = timeout - min(HARD_MARGIN_S, SOFT_SHARE * timeout)
         plan = run_with_deadline(
-            self.solve_here, domain, problem, soft, timeout, timeout=timeout, label=self.name
+            self.solve_here, domain, problem, soft, timeout, rule, timeout=timeout, label=self.name
         )
         stats = plan.stats.model_copy(update={"planner_s": time.monotonic() - start})
         return plan.model_copy(update={"stats": stats})
 
     def solve_here(
-        self, domain: Domain, problem: Problem, timeout: float, limit: float | None = None
+        self,
+        domain: Domain,
+        problem: Problem,
+        timeout: float,
+        limit: float | None = None,
+        rule: ParallelRule = FREE,
     ) -> ParallelPlan:
         """Plan in this process, stopping by the time limit as far as clingo allows; `limit`
         is the limit the caller set, for the message when no plan comes in time."""
         start = time.monotonic()
         deadline = start + timeout
+        mode = rule.mode
         prepared = prepare(domain, problem, self.max_horizon)
         if prepared.task.goal <= prepared.task.init:
-            return plan_from_steps([], self._stats(start, True, 0, True))
+            return plan_from_steps([], self._stats(start, True, 0, True, mode))
         try:
-            solver = StepSolver(prepared, self.sequential, self.options)
+            solver = StepSolver(prepared, self.sequential, self.options, rule)
             search = self._search(solver, prepared, deadline, timeout)
             steps = search.best
             # One action per step at the fewest steps is already the fewest actions.
@@ -509,7 +532,8 @@ class StepPlanner:
                 f"no plan within the {limit or timeout:g} s limit; none has fewer than "
                 f"{search.lower_bound} steps"
             )
-        stats = self._stats(start, search.optimal, min(search.lower_bound, len(steps)), fewest)
+        bound = min(search.lower_bound, len(steps))
+        stats = self._stats(start, search.optimal, bound, fewest, mode)
         return plan_from_steps(steps, stats)
 
     def _search(
@@ -551,13 +575,16 @@ class StepPlanner:
             # No plan of `horizon` steps means none shorter either: empty steps pad any plan.
             search.lower_bound = max(search.lower_bound, horizon + 1)
 
-    def _stats(self, start: float, optimal: bool, lower_bound: int, fewest: bool) -> PlanStats:
+    def _stats(
+        self, start: float, optimal: bool, lower_bound: int, fewest: bool, mode: str
+    ) -> PlanStats:
         return PlanStats(
             planner=self.name,
             planner_s=time.monotonic() - start,
             makespan_optimal=optimal,
             makespan_lower_bound=lower_bound,
             actions_minimal=fewest,
+            parallel=mode,
         )
 
     @staticmethod
