@@ -71,7 +71,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             raise InputError(
                 "--direct needs a model: --llm openai:MODEL, local:PATH or replay:FILE"
             )
-        run = plan_task_directly(task, args.llm, options)
+        run = plan_task_directly(task, args.llm, options, args.parallel)
     else:
         run = plan_task(
             task,
@@ -81,16 +81,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
             llm_options=options,
             llm_mode=WriterMode(args.llm_mode),
             max_repairs=args.max_repairs,
+            parallel=args.parallel,
         )
     if args.json:
         write_json_model(args.json, run.plan)
-    if args.pddl_dir:
+    if args.pddl_dir and run.problem_pddl is not None:  # LLM-direct writes no problem
         from llmmap.domain import domain_text
 
         out = Path(args.pddl_dir)
         out.mkdir(parents=True, exist_ok=True)
         (out / "domain.pddl").write_text(domain_text())
-        (out / "problem.pddl").write_text(run.problem_pddl)
+        from llmmap.plan.parallel import ParallelRule
+
+        note = ParallelRule.from_scene(task.scene, args.parallel).pddl_note()
+        (out / "problem.pddl").write_text(note + run.problem_pddl)
     from llmmap.render.terminal import print_run
 
     print_run(_console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir})
@@ -124,7 +128,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from llmmap.formats import read_plan, read_task
 
     task = read_task(args.task_file)
-    report = validate(task, read_plan(args.plan_file))
+    report = validate(task, read_plan(args.plan_file), args.parallel)
     if args.json:
         print(report.model_dump_json(indent=2))
     elif report.success:
@@ -133,7 +137,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
             "true goal reached"
         )
     else:
-        print(f"invalid: {report.failure}")
+        print(f"invalid: {report.failure} (rule {report.failure.rule})")
     return 0 if report.success else 1
 
 
@@ -152,6 +156,7 @@ def _add_llm_arguments(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     from llmmap import __version__
+    from llmmap.plan.parallel import add_parallel_argument
     from llmmap.plan.planners import DEFAULT_TIMEOUT_S, planner_names
 
     parser = argparse.ArgumentParser(
@@ -185,6 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="planner deadline (default %(default)s)",
     )
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
+    add_parallel_argument(p)
     _add_llm_arguments(p)
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
     p.add_argument(
@@ -212,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("task_file", metavar="TASK.json")
     p.add_argument("plan_file", metavar="PLAN.json")
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
+    add_parallel_argument(p)
     p.set_defaults(run=cmd_validate)
 
     from llmmap.evaluate.cli import add_commands

@@ -11,6 +11,7 @@ from llmmap.llm.registry import LlmOptions, is_builtin, open_model
 from llmmap.pddl.check import check_problem
 from llmmap.pddl.writer import problem_to_pddl
 from llmmap.plan.model import ParallelPlan
+from llmmap.plan.parallel import DEFAULT_MODE, ParallelMode, ParallelRule
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S, get_planner
 from llmmap.problem.llm_writer import LlmProblemWriter, WriterMode
 from llmmap.problem.repair import DEFAULT_MAX_REPAIRS, Attempt, write_with_repairs
@@ -44,14 +45,16 @@ def problem_name(task: Task) -> str:
     return f"{task.family.replace('-', '_')}_seed{task.seed}"
 
 
-def _finish(task: Task, plan: ParallelPlan, start: float, **fields) -> PlanningRun:
+def _finish(
+    task: Task, plan: ParallelPlan, start: float, parallel: ParallelMode, **fields
+) -> PlanningRun:
     total = time.perf_counter() - start
     plan = plan.model_copy(update={"stats": plan.stats.model_copy(update={"total_s": total})})
     return PlanningRun(
         family=task.family,
         seed=task.seed,
         plan=plan,
-        report=validate(task, plan),
+        report=validate(task, plan, parallel),
         total_s=total,
         **fields,
     )
@@ -65,24 +68,28 @@ def plan_task(
     llm_options: LlmOptions | None = None,
     llm_mode: WriterMode = WriterMode.PROBLEM,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
+    parallel: ParallelMode = DEFAULT_MODE,
 ) -> PlanningRun:
     """Write the problem for the task, plan it, and execute the plan against the true task.
 
     With `llm="builtin"` the embedded translator writes the problem; otherwise the named
     model does, and parse, check and planner errors go back to it at most `max_repairs`
-    times."""
+    times.  `parallel` is the step rule for the planner and the executor: under `safe` the
+    scene's coordinates keep the arms apart."""
     start = time.perf_counter()
     domain = bimanual_domain()
     solver = get_planner(planner)
+    rule = ParallelRule.from_scene(task.scene, parallel)
     if is_builtin(llm):
         problem = get_writer(BUILTIN).write(task.scene, task.instruction, problem_name(task))
         check_problem(domain, problem)
         written = time.perf_counter()
-        plan = solver.solve(domain, problem, timeout)
+        plan = solver.solve(domain, problem, timeout, rule)
         return _finish(
             task,
             plan,
             start,
+            parallel,
             writer=BUILTIN,
             problem_pddl=problem_to_pddl(problem),
             writer_s=written - start,
@@ -94,13 +101,14 @@ def plan_task(
             task.scene,
             task.instruction,
             problem_name(task),
-            lambda problem: solver.solve(domain, problem, timeout),
+            lambda problem: solver.solve(domain, problem, timeout, rule),
             max_repairs,
         )
     return _finish(
         task,
         run.plan,
         start,
+        parallel,
         writer=llm,
         problem_pddl=problem_to_pddl(run.problem),
         writer_s=run.llm_s,
@@ -109,8 +117,14 @@ def plan_task(
     )
 
 
-def plan_task_directly(task: Task, llm: str, llm_options: LlmOptions | None = None) -> PlanningRun:
-    """The LLM-direct baseline: the model writes the two-hand plan itself; no planner."""
+def plan_task_directly(
+    task: Task,
+    llm: str,
+    llm_options: LlmOptions | None = None,
+    parallel: ParallelMode = DEFAULT_MODE,
+) -> PlanningRun:
+    """The LLM-direct baseline: the model writes the two-hand plan itself; no planner.  The
+    executor judges it under `parallel`."""
     from llmmap.plan.llm_direct import LlmDirectPlanner
 
     start = time.perf_counter()
@@ -120,6 +134,7 @@ def plan_task_directly(task: Task, llm: str, llm_options: LlmOptions | None = No
         task,
         run.plan,
         start,
+        parallel,
         writer=llm,
         problem_pddl=None,
         writer_s=run.llm_s,

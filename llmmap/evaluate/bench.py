@@ -13,8 +13,9 @@ from collections.abc import Sequence
 from contextlib import closing
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
+from pydantic import model_validator
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -33,6 +34,7 @@ from llmmap.formats import read_json_model, write_json_model
 from llmmap.llm.base import CallRecord
 from llmmap.llm.registry import Constrain, LlmOptions, is_builtin
 from llmmap.pipeline import DEFAULT_PLANNER, PlanningRun, plan_task, plan_task_directly
+from llmmap.plan.parallel import DEFAULT_MODE, ParallelMode
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S
 from llmmap.problem.llm_writer import WriterMode
 from llmmap.problem.repair import DEFAULT_MAX_REPAIRS, Attempt, RepairFailed
@@ -69,11 +71,21 @@ class Settings(Frozen):
     max_repairs: int = DEFAULT_MAX_REPAIRS
     llm_mode: WriterMode = WriterMode.PROBLEM
     constrain: Constrain = "auto"
+    parallel: ParallelMode = DEFAULT_MODE  # the step rule of planner and executor
 
 
 class Manifest(Frozen):
     format: Literal["llmmap.bench/1"] = "llmmap.bench/1"
     settings: Settings
+
+    @model_validator(mode="before")
+    @classmethod
+    def _free_before_the_option(cls, data: Any) -> Any:
+        """A store made before `--parallel` existed was planned and judged under `free`."""
+        settings = data.get("settings") if isinstance(data, dict) else None
+        if isinstance(settings, dict) and "parallel" not in settings:
+            data = {**data, "settings": {**settings, "parallel": "free"}}
+        return data
 
 
 class Job(Frozen):
@@ -188,7 +200,7 @@ def _run(task: Task, job: Job) -> PlanningRun:
     instance, settings = job.instance, job.settings
     options = job.llm.model_copy(update={"constrain": settings.constrain})
     if METHODS[instance.method].direct:
-        return plan_task_directly(task, instance.model, options)
+        return plan_task_directly(task, instance.model, options, settings.parallel)
     return plan_task(
         task,
         llm=instance.model,
@@ -197,6 +209,7 @@ def _run(task: Task, job: Job) -> PlanningRun:
         llm_options=options,
         llm_mode=settings.llm_mode,
         max_repairs=settings.max_repairs,
+        parallel=settings.parallel,
     )
 
 

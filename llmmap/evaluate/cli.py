@@ -56,6 +56,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         max_repairs=args.max_repairs,
         llm_mode=args.llm_mode,
         constrain=args.llm_constrain,
+        parallel=args.parallel,
     )
     executor = make_executor(args.executor, args.jobs, args.ray_address)
     try:
@@ -161,7 +162,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "failure kind starts with one of KINDS (comma-separated, e.g. RepairFailed/llm,crash)",
     )
     from llmmap.llm.arguments import add_model_arguments
+    from llmmap.plan.parallel import add_parallel_argument
 
+    add_parallel_argument(p)
     add_model_arguments(p)
     p.set_defaults(run=cmd_bench)
 

@@ -7,7 +7,9 @@ Waiting for the lock is not planning time; it is bounded by the same limit as th
 FMAP prints each action with a time step; every action of step t comes before every action
 of step t+1.  The plan keeps those steps when they pass the executor's rules, so FMAP is
 judged on its own parallel solution; otherwise the same actions, in time order, are
-deordered and rescheduled (`plan_from_sequence`).  `FmapPlanner.solve_both` returns both.
+deordered and rescheduled (`plan_from_sequence`).  Under the safe step rule FMAP's steps
+must also keep the arms apart (it plans without the rule), and the rescheduling keeps them
+apart.  `FmapPlanner.solve_both` returns both.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from llmmap.pddl.model import Domain, Problem
 from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.model import ParallelPlan, PlanStats
 from llmmap.plan.multiagent import build_ma_problem, to_ground_action
+from llmmap.plan.parallel import FREE, ParallelRule
 from llmmap.plan.partial_order import first_fault, plan_from_sequence, plan_from_steps
 from llmmap.plan.unified import require, solved_plan, up_environment
 
@@ -50,12 +53,14 @@ class FmapPlanner:
         DTG + landmarks; 0 (FF) is refused by FMAP on multi-agent tasks."""
         self.heuristic = heuristic
 
-    def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
-        own, deordered = self.solve_both(domain, problem, timeout)
+    def solve(
+        self, domain: Domain, problem: Problem, timeout: float, rule: ParallelRule = FREE
+    ) -> ParallelPlan:
+        own, deordered = self.solve_both(domain, problem, timeout, rule)
         return own if own is not None else deordered
 
     def solve_both(
-        self, domain: Domain, problem: Problem, timeout: float
+        self, domain: Domain, problem: Problem, timeout: float, rule: ParallelRule = FREE
     ) -> tuple[ParallelPlan | None, ParallelPlan]:
         """Return FMAP's own steps (None when they break an executor rule) and the deordered
         plan of the same actions."""
@@ -73,13 +78,18 @@ class FmapPlanner:
             )
             planner_s = time.perf_counter() - start
         actions = [a for step in steps for a in step]
-        stats = PlanStats(planner=self.name, planner_s=planner_s, sequential_length=len(actions))
+        stats = PlanStats(
+            planner=self.name,
+            planner_s=planner_s,
+            sequential_length=len(actions),
+            parallel=rule.mode,
+        )
         fault = first_fault(problem.init, problem.goal, [[a] for a in actions])
         if fault is not None:
             # FMAP can end "solved" with a plan that is not one, e.g. empty after an error.
             raise PlannerCrashed(f"fmap returned an invalid plan: {fault}")
-        deordered = plan_from_sequence(actions, stats)
-        valid = first_fault(problem.init, problem.goal, steps) is None
+        deordered = plan_from_sequence(actions, stats, rule, problem.init)
+        valid = first_fault(problem.init, problem.goal, steps, rule) is None
         return (plan_from_steps(steps, stats) if valid else None), deordered
 
 

@@ -7,6 +7,7 @@ from collections.abc import Iterable, Sequence
 from llmmap.pddl.grounding import GroundAction, apply_step
 from llmmap.pddl.model import Atom
 from llmmap.plan.model import ParallelPlan, PlanAction, PlanStats
+from llmmap.plan.parallel import FREE, ParallelRule
 
 
 def interfere(a: GroundAction, b: GroundAction) -> bool:
@@ -18,7 +19,10 @@ def interfere(a: GroundAction, b: GroundAction) -> bool:
 
 
 def first_fault(
-    init: frozenset[Atom], goal: Iterable[Atom], steps: Sequence[Sequence[GroundAction]]
+    init: frozenset[Atom],
+    goal: Iterable[Atom],
+    steps: Sequence[Sequence[GroundAction]],
+    rule: ParallelRule = FREE,
 ) -> str | None:
     """Return why the steps are no plan from init to the goal, or None when they are one.
 
@@ -32,6 +36,9 @@ def first_fault(
             clash = next((b for b in step[:i] if interfere(a, b)), None)
             if clash is not None:
                 return f"step {t}: {a} interferes with {clash}"
+        crossing = rule.crossing(step, state)
+        if crossing is not None:
+            return f"step {t}: {crossing}"
         state = apply_step(state, step)
     unmet = sorted(set(goal) - state)
     return "the goal does not hold: " + " ".join(map(str, unmet)) if unmet else None
@@ -101,14 +108,64 @@ def plan_from_steps(steps: Sequence[Sequence[GroundAction]], stats: PlanStats) -
     )
 
 
-def plan_from_sequence(actions: Sequence[GroundAction], stats: PlanStats) -> ParallelPlan:
-    """Deorder a sequential plan and schedule every action at its earliest step."""
-    step_of = earliest_steps(len(actions), deorder(actions))
+def plan_from_sequence(
+    actions: Sequence[GroundAction],
+    stats: PlanStats,
+    rule: ParallelRule = FREE,
+    init: frozenset[Atom] = frozenset(),
+) -> ParallelPlan:
+    """Deorder a sequential plan and schedule every action at its earliest step; under a safe
+    rule, actions whose arms would cross are scheduled apart (`init` is the state the
+    sequence starts from: where things are decides where the hands work)."""
+    edges = deorder(actions)
+    if rule.safe:
+        return plan_from_steps(steps_apart(actions, edges, rule, init), stats)
+    step_of = earliest_steps(len(actions), edges)
     makespan = max(step_of, default=-1) + 1
     steps: list[list[GroundAction]] = [[] for _ in range(makespan)]
     for a, t in zip(actions, step_of, strict=True):
         steps[t].append(a)
     return plan_from_steps(steps, stats)
+
+
+def steps_apart(
+    actions: Sequence[GroundAction],
+    edges: set[tuple[int, int]],
+    rule: ParallelRule,
+    init: frozenset[Atom],
+) -> list[list[GroundAction]]:
+    """List scheduling: step after step, take every action whose predecessors are done, the
+    longest chain still behind it first, unless its arms would cross one already taken.
+
+    What is done is always closed under the edges, so its actions in steps reach the state a
+    linearisation would, and the crossing is judged in that state, as the executor does.
+    Without crossings it is the earliest-step schedule."""
+    n = len(actions)
+    before: list[set[int]] = [set() for _ in range(n)]
+    after: list[list[int]] = [[] for _ in range(n)]
+    for i, j in edges:
+        before[j].add(i)
+        after[i].append(j)
+    chain = [0] * n  # the longest chain of successors
+    for i in reversed(range(n)):
+        chain[i] = max((chain[j] + 1 for j in after[i]), default=0)
+    done: set[int] = set()
+    state = init
+    steps: list[list[GroundAction]] = []
+    while len(done) < n:
+        ready = sorted(
+            (j for j in range(n) if j not in done and before[j] <= done),
+            key=lambda j: (-chain[j], j),
+        )
+        taken: list[int] = []
+        for j in ready:
+            if rule.crossing([*(actions[i] for i in taken), actions[j]], state) is None:
+                taken.append(j)
+        step = [actions[i] for i in sorted(taken)]
+        steps.append(step)
+        done.update(taken)
+        state = apply_step(state, step)
+    return steps
 
 
 def sequential_plan(actions: Sequence[GroundAction], stats: PlanStats) -> ParallelPlan:

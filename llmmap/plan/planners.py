@@ -9,6 +9,7 @@ from typing import Protocol
 from llmmap.errors import InputError
 from llmmap.pddl.model import Domain, Problem
 from llmmap.plan.model import ParallelPlan
+from llmmap.plan.parallel import FREE, ParallelRule
 
 DEFAULT_TIMEOUT_S = 60.0
 
@@ -16,8 +17,11 @@ DEFAULT_TIMEOUT_S = 60.0
 class Planner(Protocol):
     name: str
 
-    def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
-        """Return a parallel plan, or raise a PlanningError subclass."""
+    def solve(
+        self, domain: Domain, problem: Problem, timeout: float, rule: ParallelRule = FREE
+    ) -> ParallelPlan:
+        """Return a parallel plan whose steps keep `rule` (stats.parallel says which), or
+        raise a PlanningError subclass."""
         ...
 
 

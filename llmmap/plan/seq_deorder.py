@@ -25,6 +25,7 @@ from llmmap.pddl.parser import read_sexpr
 from llmmap.pddl.writer import problem_to_pddl
 from llmmap.plan.deadline import run_with_deadline
 from llmmap.plan.model import ParallelPlan, PlanStats
+from llmmap.plan.parallel import FREE, ParallelRule
 from llmmap.plan.partial_order import plan_from_sequence
 from llmmap.plan.unified import (
     domain_to_pddl,
@@ -54,7 +55,11 @@ class SeqDeorderPlanner:
         """`search` is a Fast Downward search configuration or an alias like "lama-first"."""
         self.search = search
 
-    def solve(self, domain: Domain, problem: Problem, timeout: float) -> ParallelPlan:
+    def solve(
+        self, domain: Domain, problem: Problem, timeout: float, rule: ParallelRule = FREE
+    ) -> ParallelPlan:
+        """Plan the sequence in a child under the deadline; deorder and schedule it here, the
+        arms kept apart under a safe rule."""
         self._prepare()
         start = time.perf_counter()
         actions = run_with_deadline(
@@ -64,8 +69,9 @@ class SeqDeorderPlanner:
             planner=self.name,
             planner_s=time.perf_counter() - start,
             sequential_length=len(actions),
+            parallel=rule.mode,
         )
-        return plan_from_sequence(actions, stats)
+        return plan_from_sequence(actions, stats, rule, problem.init)
 
     def _prepare(self) -> None:
         # Import in the parent: the forked child then inherits it instead of paying for it.

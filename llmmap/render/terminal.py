@@ -40,7 +40,7 @@ def print_run(
     fewest = " (fewest at this makespan)" if stats.actions_minimal else ""
     console.print(
         f"makespan {run.plan.makespan} ({optimal}), {len(run.plan.actions)} actions{fewest}, "
-        f"planner {stats.planner}"
+        f"planner {stats.planner}, parallel steps {stats.parallel}"
     )
     console.print(
         f"time: problem writing {run.writer_s:.2f} s ({run.writer}), "
