@@ -1,0 +1,179 @@
+"""The `arms-cross` step rule: the rule itself, the optimal planner's proof under it, and the
+rescheduling of deordered plans."""
+
+from collections.abc import Iterator
+from itertools import combinations
+
+import pytest
+
+from llmmap.execute.executor import execute_problem
+from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground, instantiate
+from llmmap.pddl.model import Atom, Domain, Problem
+from llmmap.pddl.parser import parse_problem
+from llmmap.plan.model import PlanStats
+from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
+from llmmap.plan.parallel import FREE, ParallelRule, places_of
+from llmmap.plan.partial_order import first_fault, interfere, plan_from_sequence
+from llmmap.problem.initial_state import spot_name
+from llmmap.tasks.registry import generate
+
+from ..conftest import FIXTURES
+
+# arms_cross.pddl: the left hand carries b1 from y 0.30 to the drop point, the right hand b2
+# from y 0.09 to the tray at y -0.20.  With the drop at 0.05 the left hand's move and release
+# reach below 0.09 + 0.12, so they cannot run beside the right hand's grasp or move: free
+# needs 3 steps (3 actions per hand), safe 4 (grasp || grasp; move; move || release; release).
+ONE_EXTRA = {"b1_spot": 0.30, "drop": 0.05, "b2_spot": 0.09, "tray": -0.20}
+# handover_two_blocks.pddl, with points where the stacking hand works over the pile's base.
+HANDOVER_SCENES = [
+    {"b1_spot": 0.35, "tray": 0.00, "hand1": 0.10, "b2_spot": -0.35},
+    {"b1_spot": 0.35, "tray": 0.25, "hand1": 0.05, "b2_spot": -0.10},
+    {"b1_spot": 0.30, "tray": -0.05, "hand1": 0.12, "b2_spot": -0.25},
+]
+
+
+def rule_for(y: dict[str, float], mode: str = "safe") -> ParallelRule:
+    return ParallelRule(mode=mode, y=y, things=frozenset({"b1", "b2"}))
+
+
+def _problem(name: str) -> Problem:
+    return parse_problem((FIXTURES / name).read_text())
+
+
+def fewest_steps_by_search(domain: Domain, problem: Problem, rule: ParallelRule) -> int:
+    """Breadth-first search over every step of at most one action per hand (the executor's
+    rules and the arms rule): the true minimal makespan, by brute force."""
+    task = ground(domain, problem)
+    goal = frozenset(problem.goal)
+    seen = {task.init}
+    layer = [task.init]
+    for depth in range(1, 30):
+        following = []
+        for state in layer:
+            for step in _steps(task, state, rule):
+                after = apply_step(state, step)
+                if goal <= after:
+                    return depth
+                if after not in seen:
+                    seen.add(after)
+                    following.append(after)
+        layer = following
+    raise AssertionError("no plan within 30 steps")
+
+
+def _steps(task: GroundTask, state: frozenset[Atom], rule: ParallelRule) -> Iterator[list]:
+    applicable = [a for a in task.actions if a.pre <= state]
+    yield from ([a] for a in applicable)
+    for a, b in combinations(applicable, 2):
+        if not interfere(a, b) and rule.crossing([a, b], state) is None:
+            yield [a, b]
+
+
+def test_the_rule_from_a_scene_knows_every_point_and_the_mount_order():
+    task = generate("stackblock-5", 0)
+    rule = ParallelRule.from_scene(task.scene)
+    assert rule.mode == "safe" and rule.safe and rule.hands == ("right", "left")
+    block = task.scene.objects[0]
+    assert rule.y[spot_name(block.name)] == block.position.y
+    assert rule.y["tray"] == task.scene.point("tray").position.y
+    assert block.name in rule.things
+    assert not ParallelRule.from_scene(task.scene, "free").safe and not FREE.safe
+
+
+def test_a_thing_resting_on_a_pile_is_where_the_pile_stands():
+    state = {
+        Atom("object_at_point", ("b1", "tray")),
+        Atom("on", ("b2", "b1")),
+        Atom("above", ("b3", "b2")),
+    }
+    places = places_of(state)
+    assert places["b1"] == places["b2"] == places["b3"] == {"tray"}
+
+
+def test_the_right_hand_high_and_the_left_hand_low_is_a_crossing(domain):
+    """The issue's example: right grasps at y +0.09 while left moves to y -0.07."""
+    problem = _problem("arms_cross.pddl")
+    rule = rule_for({"b1_spot": 0.30, "drop": -0.07, "b2_spot": 0.09, "tray": -0.20})
+    objects = problem.all_objects(domain)
+    move = instantiate(
+        domain,
+        objects,
+        domain.actions["move_to"],
+        ("left", "b1", "b1_spot", "left_area", "drop", "overlap_area"),
+    )
+    grasp = instantiate(
+        domain, objects, domain.actions["grasp"], ("right", "b2", "b2_spot", "overlap_area")
+    )
+    crossing = rule.crossing([move, grasp], problem.init)
+    assert crossing is not None
+    assert crossing.upper.hand == "left" and crossing.lower.hand == "right"
+    assert crossing.upper.y == (-0.07, 0.30) and crossing.lower.y == (0.09,)
+    assert "-0.160 m" in str(crossing)
+    assert rule_for(rule.y, "free").crossing([move, grasp], problem.init) is None
+
+
+def test_optimal_under_safe_costs_the_hand_computed_extra_step_and_proves_it(domain):
+    problem = _problem("arms_cross.pddl")
+    free = OptimalPlanner().solve(domain, problem, 30, rule_for(ONE_EXTRA, "free"))
+    safe = OptimalPlanner().solve(domain, problem, 30, rule_for(ONE_EXTRA))
+    assert (free.makespan, safe.makespan) == (3, 4)
+    assert free.stats.parallel == "free" and safe.stats.parallel == "safe"
+    assert safe.stats.makespan_optimal and safe.stats.makespan_lower_bound == 4
+    assert execute_problem(domain, problem, safe, rule_for(ONE_EXTRA)).success
+    report = execute_problem(domain, problem, free, rule_for(ONE_EXTRA))
+    assert report.failure.rule == "arms-cross"
+    assert fewest_steps_by_search(domain, problem, rule_for(ONE_EXTRA)) == 4
+
+
+@pytest.mark.parametrize("y", HANDOVER_SCENES)
+def test_optimal_under_safe_matches_brute_force_on_a_stacking_handover(domain, y):
+    """Where move_above and place work depends on where the block below is: the encoding
+    derives it per step, so the proven makespan is the true one."""
+    problem = _problem("handover_two_blocks.pddl")
+    rule = rule_for(y)
+    plan = OptimalPlanner().solve(domain, problem, 60, rule)
+    report = execute_problem(domain, problem, plan, rule)
+    assert report.success, report.failure
+    assert plan.stats.makespan_optimal
+    assert plan.makespan == fewest_steps_by_search(domain, problem, rule)
+
+
+def test_the_sequential_planner_needs_no_arms_rule(domain):
+    problem = _problem("arms_cross.pddl")
+    plan = SequentialPlanner().solve(domain, problem, 30, rule_for(ONE_EXTRA))
+    assert plan.makespan == 6 and plan.stats.parallel == "safe"
+
+
+def _sequence(domain: Domain, problem: Problem) -> list[GroundAction]:
+    objects = problem.all_objects(domain)
+    plan = SequentialPlanner().solve(domain, problem, 30)
+    return [instantiate(domain, objects, domain.actions[a.action], a.args) for a in plan.actions]
+
+
+@pytest.mark.parametrize(
+    ("name", "y"),
+    [("arms_cross.pddl", ONE_EXTRA), *(("handover_two_blocks.pddl", y) for y in HANDOVER_SCENES)],
+)
+def test_deordering_under_safe_schedules_crossing_arms_apart(domain, name, y):
+    problem = _problem(name)
+    sequence = _sequence(domain, problem)
+    stats = PlanStats(planner="test", planner_s=0.0)
+    rule = rule_for(y)
+    free = plan_from_sequence(sequence, stats)
+    safe = plan_from_sequence(sequence, stats, rule, problem.init)
+    assert execute_problem(domain, problem, safe, rule).success
+    assert safe.makespan >= free.makespan
+    assert execute_problem(domain, problem, free).success
+
+
+def test_first_fault_names_the_crossing_under_safe_only(domain):
+    problem = _problem("arms_cross.pddl")
+    plan = OptimalPlanner().solve(domain, problem, 30, rule_for(ONE_EXTRA, "free"))
+    objects = problem.all_objects(domain)
+    steps = [
+        [instantiate(domain, objects, domain.actions[a.action], a.args) for a in step]
+        for step in plan.steps
+    ]
+    assert first_fault(problem.init, problem.goal, steps) is None
+    fault = first_fault(problem.init, problem.goal, steps, rule_for(ONE_EXTRA))
+    assert fault is not None and "the arms would cross" in fault
