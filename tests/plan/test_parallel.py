@@ -3,13 +3,14 @@ rescheduling of deordered plans."""
 
 from collections.abc import Iterator
 from itertools import combinations
+from pathlib import Path
 
 import pytest
 
 from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground, instantiate
 from llmmap.pddl.model import Atom, Domain, Problem
-from llmmap.pddl.parser import parse_problem
+from llmmap.pddl.parser import parse_domain, parse_problem
 from llmmap.plan.model import PlanStats
 from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
 from llmmap.plan.parallel import FREE, ParallelRule, places_of
@@ -18,6 +19,8 @@ from llmmap.problem.initial_state import spot_name
 from llmmap.tasks.registry import generate
 
 from ..conftest import FIXTURES
+
+PLAN_FIXTURES = Path(__file__).parent / "fixtures"
 
 # arms_cross.pddl: the left hand carries b1 from y 0.30 to the drop point, the right hand b2
 # from y 0.09 to the tray at y -0.20.  With the drop at 0.05 the left hand's move and release
@@ -32,8 +35,45 @@ HANDOVER_SCENES = [
 ]
 
 
-def rule_for(y: dict[str, float], mode: str = "safe") -> ParallelRule:
-    return ParallelRule(mode=mode, y=y, things=frozenset({"b1", "b2"}))
+# stack3_overlap.pddl: the right hand stacking onto a pile while the left hand brings b4 to
+# the drop point; safe costs one or two steps here (free: 8).
+STACK3_SCENES = [
+    {
+        "b1_spot": 0.14,
+        "b4_spot": 0.35,
+        "b2_spot": -0.17,
+        "b3_spot": -0.32,
+        "tray": 0.0,
+        "drop": -0.02,
+    },
+    {
+        "b1_spot": 0.37,
+        "b4_spot": 0.11,
+        "b2_spot": -0.39,
+        "b3_spot": -0.24,
+        "tray": 0.13,
+        "drop": -0.04,
+    },
+    {
+        "b1_spot": 0.14,
+        "b4_spot": 0.2,
+        "b2_spot": -0.18,
+        "b3_spot": -0.19,
+        "tray": 0.13,
+        "drop": -0.02,
+    },
+]
+# walk_two_hands.pddl: each hand visits the middle point m and comes back (free: 2 steps).
+WALK_SCENES = [
+    {"l0": 0.4, "l1": 0.2, "m": 0.0, "r1": -0.2, "r0": -0.4},
+    {"l0": 0.3, "l1": 0.13, "m": 0.0, "r1": -0.15, "r0": -0.3},
+]
+
+
+def rule_for(
+    y: dict[str, float], mode: str = "safe", things: tuple[str, ...] = ("b1", "b2")
+) -> ParallelRule:
+    return ParallelRule(mode=mode, y=y, things=frozenset(things))
 
 
 def _problem(name: str) -> Problem:
@@ -127,10 +167,30 @@ def test_optimal_under_safe_costs_the_hand_computed_extra_step_and_proves_it(dom
 
 @pytest.mark.parametrize("y", HANDOVER_SCENES)
 def test_optimal_under_safe_matches_brute_force_on_a_stacking_handover(domain, y):
-    """Where move_above and place work depends on where the block below is: the encoding
-    derives it per step, so the proven makespan is the true one."""
     problem = _problem("handover_two_blocks.pddl")
-    rule = rule_for(y)
+    _matches_brute_force(domain, problem, rule_for(y))
+
+
+@pytest.mark.parametrize("y", STACK3_SCENES)
+def test_optimal_under_safe_matches_brute_force_where_a_block_rests_on_a_pile(domain, y):
+    """Where move_above and place work is where the pile's base lies, which the encoding
+    derives per step: without that derivation these plans cross the arms."""
+    problem = _problem("stack3_overlap.pddl")
+    _matches_brute_force(domain, problem, rule_for(y, things=("b1", "b2", "b3", "b4")))
+
+
+@pytest.mark.parametrize("y", WALK_SCENES)
+def test_a_class_whose_members_work_at_different_points_is_exact(y):
+    """One class of `go` moves stands for moves from every point: the member that applies
+    decides where the hand works."""
+    domain = parse_domain((PLAN_FIXTURES / "walk_domain.pddl").read_text())
+    problem = parse_problem((PLAN_FIXTURES / "walk_two_hands.pddl").read_text())
+    free = OptimalPlanner().solve(domain, problem, 30)
+    assert free.makespan == 2
+    _matches_brute_force(domain, problem, ParallelRule(mode="safe", y=y))
+
+
+def _matches_brute_force(domain: Domain, problem: Problem, rule: ParallelRule) -> None:
     plan = OptimalPlanner().solve(domain, problem, 60, rule)
     report = execute_problem(domain, problem, plan, rule)
     assert report.success, report.failure
