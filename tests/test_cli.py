@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from llmmap.cli import main
+from llmmap.pddl.parser import parse_problem
 
 from .conftest import FIXTURES
 
@@ -92,3 +93,25 @@ def test_a_task_whose_goal_names_an_unknown_object_is_bad_input(tmp_path):
     task.write_text(json.dumps(data))
     result = run_cli("validate", str(task), str(FIXTURES / "handover_two_blocks.plan.json"))
     assert result.returncode == 2 and "unknown object 'green_cup'" in result.stderr
+
+
+def test_a_plan_made_under_free_fails_validate_under_safe_naming_the_rule(tmp_path, capsys):
+    """StackBlock-5 seed 0: the paper's free semantics let the right hand stack over the tray
+    while the left hand grasps a block on the right side; safe plans one step more."""
+    task, free, safe, pddl = (tmp_path / n for n in ("task.json", "free.json", "safe.json", "p"))
+    assert main(["generate", "--task", "stackblock-5", "--seed", "0", "-o", str(task)]) == 0
+    plan = ["plan", "--task-file", str(task), "--json"]
+    assert main([*plan, str(free), "--parallel", "free"]) == 0
+    assert main([*plan, str(safe), "--pddl-dir", str(pddl)]) == 0
+    free_plan, safe_plan = (json.loads(p.read_text()) for p in (free, safe))
+    assert free_plan["stats"]["parallel"] == "free" and safe_plan["stats"]["parallel"] == "safe"
+    assert safe_plan["makespan"] == free_plan["makespan"] + 1
+    capsys.readouterr()
+    assert main(["validate", str(task), str(free)]) == 1
+    out = capsys.readouterr().out
+    assert out.startswith("invalid: step ") and "(rule arms-cross)" in out
+    assert main(["validate", str(task), str(free), "--parallel", "free"]) == 0
+    assert main(["validate", str(task), str(safe)]) == 0
+    problem = (pddl / "problem.pddl").read_text()
+    assert "; Parallel steps: --parallel safe." in problem and "outside STRIPS" in problem
+    assert parse_problem(problem).name == "stackblock_5_seed0"

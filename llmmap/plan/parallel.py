@@ -112,10 +112,10 @@ class ParallelRule(Frozen):
         return self.mode == "safe" and len(self.hands) > 1
 
     def ordered_pairs(self) -> Iterable[tuple[str, str]]:
-        """Every two hands (lower, upper) in mount order."""
-        for i, lower in enumerate(self.hands):
-            for upper in self.hands[i + 1 :]:
-                yield lower, upper
+        """Every two hands (lower, upper) in mount order, neighbours first."""
+        for apart in range(1, len(self.hands)):
+            for i in range(len(self.hands) - apart):
+                yield self.hands[i], self.hands[i + apart]
 
     def too_close(self, lower_y: float, upper_y: float) -> bool:
         """Whether a point of the lower-mounted hand and one of the upper are too close."""

@@ -1,5 +1,6 @@
 """The bench: instances, recorded failures, a model through a loopback server, resume."""
 
+import json
 import os
 import signal
 import subprocess
@@ -100,6 +101,32 @@ def test_a_store_is_resumed_only_with_resume_and_the_same_settings(tmp_path):
         bench(tmp_path, todo, other, OPTIONS, InlineExecutor(), resume=True)
     again = bench(tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), resume=True)
     assert (again.ran, again.skipped) == (0, 1)
+
+
+def test_a_store_made_before_the_parallel_option_resumes_only_under_free(tmp_path):
+    todo = instances(["llm+map"], ["builtin"], ["stackblock-4"], 1)
+    free = Settings(parallel="free")
+    assert bench(tmp_path, todo, free, OPTIONS, InlineExecutor()).ran == 1
+    manifest = tmp_path / bench_module.MANIFEST
+    data = json.loads(manifest.read_text())
+    del data["settings"]["parallel"]  # as a store written before the option existed
+    manifest.write_text(json.dumps(data))
+    with pytest.raises(InputError, match="parallel 'free' → 'safe'"):
+        bench(tmp_path, todo, SETTINGS, OPTIONS, InlineExecutor(), resume=True)
+    assert bench(tmp_path, todo, free, OPTIONS, InlineExecutor(), resume=True).skipped == 1
+
+
+def test_the_bench_plans_and_judges_under_the_rule_it_was_given():
+    safe = run_instance(job(family="stackblock-5")).record
+    free = run_instance(
+        Job(
+            instance=job(family="stackblock-5").instance,
+            settings=Settings(parallel="free"),
+            llm=OPTIONS,
+        )
+    ).record
+    assert SETTINGS.parallel == "safe" and safe.success and free.success
+    assert (safe.steps, free.steps) == (12, 11)  # seed 0: safety costs one step
 
 
 def bench_command(out, *extra) -> list[str]:

@@ -5,7 +5,9 @@ import json
 import pytest
 
 from llmmap.execute.executor import execute_problem
+from llmmap.pddl.parser import parse_problem
 from llmmap.plan.model import ParallelPlan, PlanAction
+from llmmap.plan.parallel import ParallelRule
 
 from ..conftest import FIXTURES
 
@@ -130,3 +132,48 @@ def test_order_edges_must_point_forward(domain, handover_problem, plan):
 def test_plan_json_round_trips(plan):
     again = ParallelPlan.model_validate(json.loads(plan.model_dump_json()))
     assert again == plan
+
+
+# arms_cross.pddl with the example: the right hand grasps at y +0.09 while the left
+# hand carries b1 down to y -0.07.
+CROSSING_Y = {"b1_spot": 0.30, "drop": -0.07, "b2_spot": 0.09, "tray": -0.20}
+CROSSING_STEPS = [
+    [act("grasp", "left", "b1", "b1_spot", "left_area", hands=("left",))],
+    [
+        act(
+            "move_to", "left", "b1", "b1_spot", "left_area", "drop", "overlap_area", hands=("left",)
+        ),
+        act("grasp", "right", "b2", "b2_spot", "overlap_area", hands=("right",)),
+    ],
+    [
+        act("release", "left", "b1", "drop", "overlap_area", hands=("left",)),
+        act(
+            "move_to",
+            "right",
+            "b2",
+            "b2_spot",
+            "overlap_area",
+            "tray",
+            "overlap_area",
+            hands=("right",),
+        ),
+    ],
+    [act("release", "right", "b2", "tray", "overlap_area", hands=("right",))],
+]
+
+
+def test_arms_that_would_cross_are_rejected_under_safe_only(domain, plan):
+    problem = parse_problem((FIXTURES / "arms_cross.pddl").read_text())
+    crossing = with_steps(plan, CROSSING_STEPS)
+    safe = ParallelRule(mode="safe", y=CROSSING_Y, things=frozenset({"b1", "b2"}))
+    report = execute_problem(domain, problem, crossing, safe)
+    assert not report.success
+    failure = report.failure
+    assert failure.rule == "arms-cross" and failure.step == 1
+    assert failure.hand == "left" and failure.action.startswith("(move_to left b1")
+    assert "(grasp right b2 b2_spot overlap_area)" in failure.reason
+    assert "y -0.070..+0.300" in failure.reason and "y +0.090" in failure.reason
+    assert "0.12 m" in failure.reason
+    free = safe.model_copy(update={"mode": "free"})
+    assert execute_problem(domain, problem, crossing, free).success
+    assert execute_problem(domain, problem, crossing).success  # no scene: free

@@ -12,8 +12,10 @@ from llmmap.errors import PlannerMissing, PlannerTimeout, Unsolvable
 from llmmap.execute.executor import execute_problem
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_problem
+from llmmap.pipeline import plan_task
 from llmmap.plan import fmap
 from llmmap.plan.planners import get_planner
+from llmmap.tasks.registry import generate
 
 from ..conftest import processes_with
 
@@ -137,3 +139,14 @@ def test_unsolvable_problem_is_reported(goal):
     problem = dataclasses.replace(_problem("up_toy.pddl"), goal=goal)
     with pytest.raises(Unsolvable):
         fmap.FmapPlanner().solve(bimanual_domain(), problem, timeout=60)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1])
+def test_under_safe_fmap_plans_keep_the_arms_apart(seed):
+    """ServeWater seed 1: the free optimum crosses the arms at the handover point."""
+    _fmap_installed()
+    task = generate("servewater", seed)
+    run = plan_task(task, planner="fmap", timeout=60, parallel="safe")
+    assert run.report.success, run.report.failure
+    assert run.plan.stats.parallel == "safe"

@@ -11,6 +11,7 @@ from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground, instantiate
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.pddl.parser import parse_domain, parse_problem
+from llmmap.pipeline import plan_task
 from llmmap.plan.model import PlanStats
 from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
 from llmmap.plan.parallel import FREE, ParallelRule, places_of
@@ -237,3 +238,33 @@ def test_first_fault_names_the_crossing_under_safe_only(domain):
     assert first_fault(problem.init, problem.goal, steps) is None
     fault = first_fault(problem.init, problem.goal, steps, rule_for(ONE_EXTRA))
     assert fault is not None and "the arms would cross" in fault
+
+
+def _action(name: str, hands: tuple[str, ...], *points: str) -> GroundAction:
+    return GroundAction(name, (*hands, *points), hands, frozenset(), frozenset(), frozenset())
+
+
+def test_three_hands_keep_apart_in_mount_order_and_a_joint_skill_has_no_partner_in_it():
+    rule = ParallelRule(
+        mode="safe", hands=("h1", "h2", "h3"), y={"p": 0.0, "near": 0.05, "far": 0.3}
+    )
+    joint = _action("co_hold", ("h1", "h2"), "p")
+    assert rule.crossing([joint, _action("go", ("h3",), "far")], frozenset()) is None
+    crossing = rule.crossing([joint, _action("go", ("h3",), "near")], frozenset())
+    assert (crossing.lower.hand, crossing.upper.hand) == ("h2", "h3")
+    # The middle hand idles: the outer two still may not come closer than the clearance.
+    apart = [_action("go", ("h1",), "p"), _action("go", ("h3",), "near")]
+    assert rule.crossing(apart, frozenset()).lower.hand == "h1"
+    # Mount order matters: h1 working left of h3 crosses even when far apart.
+    swapped = [_action("go", ("h1",), "far"), _action("go", ("h3",), "p")]
+    assert rule.crossing(swapped, frozenset()) is not None
+
+
+@pytest.mark.parametrize("family", ["servewater", "servefruit", "stackblock-4", "stackblock-5"])
+def test_optimal_plans_of_the_paper_families_under_safe_pass_the_executor(family):
+    task = generate(family, 1)
+    safe = plan_task(task, parallel="safe")
+    free = plan_task(task, parallel="free")
+    assert safe.report.success, safe.report.failure
+    assert safe.plan.stats.makespan_optimal and safe.plan.stats.parallel == "safe"
+    assert safe.plan.makespan >= free.plan.makespan

@@ -6,11 +6,14 @@ import pytest
 from llmmap.domain import bimanual_domain
 from llmmap.errors import PlannerMissing, PlannerTimeout, Unsolvable
 from llmmap.execute.executor import execute_problem
+from llmmap.execute.ground_truth import validate
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_problem
+from llmmap.pipeline import plan_task
 from llmmap.plan.planners import get_planner
 from llmmap.plan.seq_deorder import BfwsDeorderPlanner, SeqDeorderPlanner
 from llmmap.plan.unified import require
+from llmmap.tasks.registry import generate
 
 from ..conftest import processes_with
 
@@ -102,3 +105,19 @@ def test_bfws_unsolvable_problem_is_reported(goal):
     problem = dataclasses.replace(_problem("up_toy.pddl"), goal=goal)
     with pytest.raises(Unsolvable):
         BfwsDeorderPlanner().solve(bimanual_domain(), problem, timeout=60)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["seq-deorder", "seq-deorder-bfws"])
+@pytest.mark.parametrize(("family", "seed"), [("stackblock-4", 0), ("stackblock-5", 0)])
+def test_under_safe_the_deordered_plan_keeps_the_arms_apart(planner, family, seed):
+    """Both instances have free plans that cross the arms (benchmarks/parallel.py)."""
+    if planner == "seq-deorder":
+        _planners_installed()
+    else:
+        pytest.importorskip("lapkt")
+    task = generate(family, seed)
+    run = plan_task(task, planner=planner, timeout=60, parallel="safe")
+    assert run.report.success, run.report.failure
+    assert run.plan.stats.parallel == "safe"
+    assert validate(task, run.plan, "safe").success
