@@ -2,10 +2,12 @@
 
     python benchmarks/planners.py                       # all planners, 4 families x seeds 0-19
     python benchmarks/planners.py --planners optimal,seq-deorder --seeds 5 --scaling 6,8,10
+    python benchmarks/planners.py --parallel free       # the paper's step rule
 
 For each family and seed the problem is the one the built-in writer produces; every planner
-gets it with the same deadline, and every plan is executed against the true task. Prints
-Markdown tables and writes every measurement as JSON.
+gets it with the same deadline and the same step rule (`--parallel`, default safe), and every
+plan is executed against the true task under that rule. Prints Markdown tables and writes
+every measurement as JSON.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from llmmap.domain import bimanual_domain
 from llmmap.errors import LlmmapError
 from llmmap.execute.ground_truth import validate
 from llmmap.pipeline import problem_name
+from llmmap.plan.parallel import DEFAULT_MODE, PARALLEL_MODES, ParallelRule
 from llmmap.plan.planners import get_planner
 from llmmap.problem.writer import get_writer
 from llmmap.tasks.model import Task
@@ -49,19 +52,20 @@ class Measurement(BaseModel):
     lower_bound: int | None = None
 
 
-def measure(task: Task, planner: str, timeout: float) -> Measurement:
+def measure(task: Task, planner: str, timeout: float, parallel: str = DEFAULT_MODE) -> Measurement:
     domain = bimanual_domain()
     problem = get_writer("builtin").write(task.scene, task.instruction, problem_name(task))
+    rule = ParallelRule.from_scene(task.scene, parallel)
     start = time.perf_counter()
     base = {"family": task.family, "seed": task.seed, "planner": planner}
     try:
-        plan = get_planner(planner).solve(domain, problem, timeout)
+        plan = get_planner(planner).solve(domain, problem, timeout, rule)
     except LlmmapError as e:
         return Measurement(
             **base, ok=False, error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - start
         )
     wall = time.perf_counter() - start
-    report = validate(task, plan)
+    report = validate(task, plan, parallel)
     return Measurement(
         **base,
         ok=report.success,
@@ -149,14 +153,15 @@ def comparison_table(
     return "\n".join(lines)
 
 
-def cli_process_times(families: list[str], seeds: int) -> list[float]:
+def cli_process_times(families: list[str], seeds: int, parallel: str) -> list[float]:
     """Wall time of whole `llmmap plan` processes, Python start-up included."""
     times = []
     for family in families:
         for seed in range(seeds):
             start = time.perf_counter()
+            command = ["plan", "--task", family, "--seed", str(seed), "--parallel", parallel]
             subprocess.run(
-                [sys.executable, "-m", "llmmap.cli", "plan", "--task", family, "--seed", str(seed)],
+                [sys.executable, "-m", "llmmap.cli", *command],
                 capture_output=True,
                 check=False,
                 timeout=300,
@@ -173,6 +178,12 @@ def main() -> int:
     parser.add_argument("--families", default=",".join(PAPER_FAMILIES))
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--timeout", type=float, default=60.0)
+    parser.add_argument(
+        "--parallel",
+        choices=PARALLEL_MODES,
+        default=DEFAULT_MODE,
+        help="the step rule of every planner and of the executor (default %(default)s)",
+    )
     parser.add_argument(
         "--scaling",
         default="6,8,10",
@@ -195,9 +206,9 @@ def main() -> int:
         for seed in range(args.seeds):
             task = generate(family, seed)
             for planner in planners:
-                rows.append(measure(task, planner, args.timeout))
+                rows.append(measure(task, planner, args.timeout, args.parallel))
                 r = rows[-1]
-                save(args.out, machine, rows, [], [])
+                save(args.out, machine, rows, [], [], args.parallel)
                 print(
                     f"{family} {seed} {planner}: ok={r.ok} makespan={r.makespan} "
                     f"planner_s={r.planner_s}",
@@ -209,18 +220,20 @@ def main() -> int:
         for seed in range(args.seeds if args.seeds < 5 else 5):
             task = stackblock_task(seed, int(n))
             for planner in args.scaling_planners.split(","):
-                scaling.append(measure(task, planner, args.timeout))
-                save(args.out, machine, rows, scaling, [])
+                scaling.append(measure(task, planner, args.timeout, args.parallel))
+                save(args.out, machine, rows, scaling, [], args.parallel)
                 print(
                     f"scaling {n} {seed} {planner}: ok={scaling[-1].ok} "
                     f"planner_s={scaling[-1].planner_s}",
                     file=sys.stderr,
                     flush=True,
                 )
-    process = cli_process_times(families, args.process_seeds) if args.process_seeds else []
+    process = (
+        cli_process_times(families, args.process_seeds, args.parallel) if args.process_seeds else []
+    )
     print(
         f"## Planners on the paper's instances (seeds 0–{args.seeds - 1}, {machine}, "
-        f"timeout {args.timeout:g} s)\n"
+        f"timeout {args.timeout:g} s, --parallel {args.parallel})\n"
     )
     print(summary_table(rows, families, planners))
     others = [p for p in planners if p != "optimal"]
@@ -236,7 +249,7 @@ def main() -> int:
             f"\nWhole `llmmap plan` process (default planner, {len(process)} runs): median "
             f"{statistics.median(process):.2f} s, p90 {quantile(process, 0.9):.2f} s"
         )
-    save(args.out, machine, rows, scaling, process)
+    save(args.out, machine, rows, scaling, process, args.parallel)
     print(f"\nwrote {args.out}", file=sys.stderr)
     return 0
 
@@ -247,10 +260,12 @@ def save(
     rows: list[Measurement],
     scaling: list[Measurement],
     process: list[float],
+    parallel: str,
 ) -> None:
     """Write every measurement so far: a long run that stops early keeps what it measured."""
     data = {
         "machine": machine,
+        "parallel": parallel,
         "rows": [r.model_dump() for r in rows],
         "scaling": [r.model_dump() for r in scaling],
         "process_s": process,
