@@ -104,10 +104,11 @@ def fewest_steps_by_search(domain: Domain, problem: Problem, rule: ParallelRule)
 
 def _steps(task: GroundTask, state: frozenset[Atom], rule: ParallelRule) -> Iterator[list]:
     applicable = [a for a in task.actions if a.pre <= state]
-    yield from ([a] for a in applicable)
-    for a, b in combinations(applicable, 2):
-        if not interfere(a, b) and rule.crossing([a, b], state) is None:
-            yield [a, b]
+    for size in range(1, len(task.hands) + 1):
+        for step in combinations(applicable, size):
+            apart = all(not interfere(a, b) for a, b in combinations(step, 2))
+            if apart and rule.crossing(step, state) is None:
+                yield list(step)
 
 
 def test_the_rule_from_a_scene_knows_every_point_and_the_mount_order():
@@ -189,6 +190,17 @@ def test_a_class_whose_members_work_at_different_points_is_exact(y):
     free = OptimalPlanner().solve(domain, problem, 30)
     assert free.makespan == 2
     _matches_brute_force(domain, problem, ParallelRule(mode="safe", y=y))
+
+
+def test_three_hands_in_mount_order_plan_exactly_under_safe():
+    """The middle hand visits a (y 0.25) while the left one visits b (y 0.10): the arms would
+    cross, so the optimal planner must order them, as brute force does."""
+    domain = parse_domain((PLAN_FIXTURES / "walk_domain.pddl").read_text())
+    problem = parse_problem((PLAN_FIXTURES / "walk_three_hands.pddl").read_text())
+    y = {"r0": -0.4, "m0": 0.0, "a": 0.25, "b": 0.10, "l0": 0.4}
+    rule = ParallelRule(mode="safe", hands=("right", "middle", "left"), y=y)
+    assert OptimalPlanner().solve(domain, problem, 30).makespan == 2
+    _matches_brute_force(domain, problem, rule)
 
 
 def _matches_brute_force(domain: Domain, problem: Problem, rule: ParallelRule) -> None:
