@@ -9,7 +9,7 @@ below a move_above, the cup a pour tilts over), read off the state at the start 
 because a thing held above or resting on another shares that one's place.  A joint skill
 occupies the hands it names and has no partner among them.  For hands i < j in mount order
 (the robot's right first, y growing to its left) that do different actions, the lowest y of
-j must exceed the highest y of i by the clearance.  Neighbouring hands are the binding pairs;
+j must exceed the highest y of i by at least the clearance.  Neighbouring hands are the binding pairs;
 the others follow, and still hold when a hand between them is idle.
 
 A rule is built from a scene (the pipeline does it) and handed to the planners and the
@@ -33,8 +33,8 @@ from llmmap.scene.model import Frozen, PointKind, Scene
 ParallelMode = Literal["safe", "free"]
 PARALLEL_MODES: tuple[ParallelMode, ...] = ("safe", "free")
 DEFAULT_MODE: ParallelMode = "safe"
-# The distance between the working intervals of two neighbouring hands; the simulator's
-# arms touch below it (see the README's "The executor's rules").
+# The least gap along y between the working intervals of two hands at work, in metres: the
+# issue's starting value, to be set from what the simulator measures.
 DEFAULT_CLEARANCE_M = 0.12
 # Hands mounted along y from the robot's right to its left, when the scene names no mounts.
 DEFAULT_HAND_ORDER = ("right", "left")
@@ -55,11 +55,8 @@ class HandWork(Frozen):
     y: tuple[float, ...]
 
     def span(self) -> str:
-        return (
-            f"y {min(self.y):+.3f}"
-            if len(set(self.y)) == 1
-            else (f"y {min(self.y):+.3f}..{max(self.y):+.3f}")
-        )
+        low, high = min(self.y), max(self.y)
+        return f"y {low:+.3f}" if low == high else f"y {low:+.3f}..{high:+.3f}"
 
 
 class Crossing(Frozen):
