@@ -9,8 +9,8 @@ below a move_above, the cup a pour tilts over), read off the state at the start 
 because a thing held above or resting on another shares that one's place.  A joint skill
 occupies the hands it names and has no partner among them.  For hands i < j in mount order
 (the robot's right first, y growing to its left) that do different actions, the lowest y of
-j must exceed the highest y of i by at least the clearance.  Neighbouring hands are the binding pairs;
-the others follow, and still hold when a hand between them is idle.
+j must exceed the highest y of i by at least the clearance.  Neighbouring hands are the
+binding pairs; the others follow, and still hold when a hand between them is idle.
 
 A rule is built from a scene (the pipeline does it) and handed to the planners and the
 executor; a problem without a scene plans under `free`.  The rule lives outside STRIPS: a
