@@ -170,8 +170,8 @@ def execute(
                 state,
                 rule="arms-cross",
                 step=t,
-                hand=crossing.upper.hand,
-                action=crossing.upper.action,
+                hand=crossing.working.hand,
+                action=crossing.working.action,
                 reason=str(crossing),
             )
         state = apply_step(state, ground)

@@ -177,3 +177,47 @@ def test_arms_that_would_cross_are_rejected_under_safe_only(domain, plan):
     free = safe.model_copy(update={"mode": "free"})
     assert execute_problem(domain, problem, crossing, free).success
     assert execute_problem(domain, problem, crossing).success  # no scene: free
+
+
+def test_a_hand_waiting_with_a_block_counts_where_it_holds_it(domain, plan):
+    """The left hand has carried b1 down to y -0.07 and waits holding it; the right hand may
+    not grasp at y -0.15 beside it (the simulator parks a hand that holds something)."""
+    problem = parse_problem((FIXTURES / "arms_cross.pddl").read_text())
+    y = {"b1_spot": 0.30, "drop": -0.07, "b2_spot": -0.15, "tray": -0.30}
+    steps = [
+        [act("grasp", "left", "b1", "b1_spot", "left_area", hands=("left",))],
+        [
+            act(
+                "move_to",
+                "left",
+                "b1",
+                "b1_spot",
+                "left_area",
+                "drop",
+                "overlap_area",
+                hands=("left",),
+            )
+        ],
+        [act("grasp", "right", "b2", "b2_spot", "overlap_area", hands=("right",))],
+        [
+            act("release", "left", "b1", "drop", "overlap_area", hands=("left",)),
+            act(
+                "move_to",
+                "right",
+                "b2",
+                "b2_spot",
+                "overlap_area",
+                "tray",
+                "overlap_area",
+                hands=("right",),
+            ),
+        ],
+        [act("release", "right", "b2", "tray", "overlap_area", hands=("right",))],
+    ]
+    safe = ParallelRule(mode="safe", y=y, things=frozenset({"b1", "b2"}))
+    failure = execute_problem(domain, problem, with_steps(plan, steps), safe).failure
+    assert failure.rule == "arms-cross" and failure.step == 2
+    assert failure.hand == "right" and failure.action.startswith("(grasp right b2")
+    assert "(idle, holding b1) works at y -0.070" in failure.reason
+    free = safe.model_copy(update={"mode": "free"})
+    assert execute_problem(domain, problem, with_steps(plan, steps), free).success
