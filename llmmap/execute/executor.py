@@ -170,8 +170,8 @@ def execute(
                 state,
                 rule="arms-cross",
                 step=t,
-                hand=crossing.working.hand,
-                action=crossing.working.action,
+                hand=crossing.upper.hand,
+                action=crossing.upper.action,
                 reason=str(crossing),
             )
         state = apply_step(state, ground)

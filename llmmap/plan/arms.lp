@@ -3,7 +3,6 @@
 %   tpt(K,P)  tref(K,O)       class K works at point P / at the place of thing O
 %   tptm(A,P) trefm(A,O)      the same for one member A of a class (through sel/2)
 %   shared(K)                 class K occupies several of the rule's hands (a joint skill)
-%   holding(F,H,O)            fluent F: hand H holds thing O
 %   placed(F,O,P) rests(F,O,O2)   fluent F: O lies or is held at P / rests on or above O2
 %   placed0(O,P)  rests0(O,O2)    the same, true throughout
 %   below(H1,H2)              H1 is mounted right of H2 (lower y)
@@ -22,13 +21,7 @@ works(H,O,t) :- occ(K,t), tref(K,O), uses(K,H).
 touch(H,P,t) :- sel(A,t), mem(K,A), tptm(A,P), uses(K,H).
 works(H,O,t) :- sel(A,t), mem(K,A), trefm(A,O), uses(K,H).
 touch(H,P,t) :- works(H,O,t), where(O,P,t-1).
-% A hand is where the thing it holds is, whether it acts or waits.
-works(H,O,t) :- holding(F,H,O), holds(F,t-1).
-% Pairs without a quarrel: one joint action, or one thing both hands hold.
 joint(H1,H2,t) :- occ(K,t), shared(K), uses(K,H1), uses(K,H2), below(H1,H2).
-joint(H1,H2,t) :- below(H1,H2), holding(F1,H1,O), holding(F2,H2,O), holds(F1,t-1), holds(F2,t-1).
 
-% In every step up to the horizon every two hands keep apart along y, in mount order.  The
-% executor judges steps with actions only; at the minimal horizon no step is empty (it would
-% make a shorter plan), and where one is in a longer one, the rule only asks more of it.
-:- not idle(t), below(H1,H2), close(P,Q), touch(H1,P,t), touch(H2,Q,t), not joint(H1,H2,t).
+% Two hands doing different actions keep apart along y, in mount order.
+:- below(H1,H2), close(P,Q), touch(H1,P,t), touch(H2,Q,t), not joint(H1,H2,t).

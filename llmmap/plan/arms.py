@@ -6,8 +6,7 @@ ground action fixes (a block on a pile is wherever the pile's base lies).  So th
 derives, per step, the point of every thing it needs (`where`) from the state before the
 step, and each hand's touched points from the classes chosen: exact per member, because a
 member's own points come through `sel`, which holds for the one member that applies.  Two
-hands in mount order whose touched points are closer than the clearance cannot share a step;
-a hand without an action that holds something touches where that is.
+hands in mount order whose touched points are closer than the clearance cannot share a step.
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ from typing import TYPE_CHECKING
 
 from llmmap.pddl.grounding import GroundTask
 from llmmap.pddl.model import Atom
-from llmmap.plan.parallel import AT_POINT, HOLDING, RESTS_ON, ParallelRule
+from llmmap.plan.parallel import AT_POINT, RESTS_ON, ParallelRule
 
 if TYPE_CHECKING:
     from llmmap.plan.optimal import ActionClass
@@ -74,11 +73,6 @@ def arm_facts(
             if rest:
                 out += rest
                 watched.add(i)
-    # A hand without an action that holds something is where that is.
-    for f in sorted(f for f in num if f.predicate == HOLDING and len(f.args) == 2):
-        o, hand = f.args
-        if hand in mounted:
-            out.append(f"holding({num[f]},{hands[hand]},{thing(o)}).")
     out += _place_facts(task, num, rule, needed, point, thing)
     for i, lower in enumerate(mounted):
         out += [f"below({hands[lower]},{hands[upper]})." for upper in mounted[i + 1 :]]

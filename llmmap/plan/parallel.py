@@ -7,9 +7,7 @@ y-interval: the y of every point it touches.  Those are the points it names (a m
 a push's target) and the place of every thing it names (where a grasped cup is, the block
 below a move_above, the cup a pour tilts over), read off the state at the start of the step,
 because a thing held above or resting on another shares that one's place.  A joint skill
-occupies the hands it names and has no partner among them.  A hand is also where the thing
-it holds is, so a hand that waits holding something counts too (it waits there, as in the
-simulator); two hands holding one thing have no quarrel.  For hands i < j in mount order
+occupies the hands it names and has no partner among them.  For hands i < j in mount order
 (the robot's right first, y growing to its left) that do different actions, the lowest y of
 j must exceed the highest y of i by at least the clearance.  Neighbouring hands are the
 binding pairs; the others follow, and still hold when a hand between them is idle.
@@ -45,19 +43,16 @@ ORIGIN_SUFFIX = "_origin"
 # right above, another thing, whose place it then shares.
 AT_POINT = "object_at_point"
 RESTS_ON = ("on", "above")
-# lifting(thing, hand): the hand holds the thing, so it is where the thing is.
-HOLDING = "lifting"
 # Floating-point slack, so that a gap of exactly the clearance counts as enough everywhere.
 _EPS = 1e-9
 
 
 class HandWork(Frozen):
-    """What one hand does in a step (or holds, idle) and the y-values of where it works."""
+    """What one hand does in a step and the y-values of the points it works at."""
 
     hand: str
     action: str
     y: tuple[float, ...]
-    idle: bool = False  # no action: it holds `action`'s things where they are
 
     def span(self) -> str:
         low, high = min(self.y), max(self.y)
@@ -71,11 +66,6 @@ class Crossing(Frozen):
     lower: HandWork
     upper: HandWork
     clearance: float
-
-    @property
-    def working(self) -> HandWork:
-        """The hand to name: the upper one, unless it only waits holding something."""
-        return self.lower if self.upper.idle else self.upper
 
     def __str__(self) -> str:
         gap = min(self.upper.y) - max(self.lower.y)
@@ -130,60 +120,38 @@ class ParallelRule(Frozen):
 
     def reach(self, action: GroundAction) -> tuple[frozenset[str], frozenset[str]]:
         """Return (points, things): the points an action works at whatever the state, and the
-        things at whose current place it works, besides where what its hand holds is.  A
-        point the action names as where one of its things lies is that thing's place already,
-        so it is left to the thing."""
+        things at whose current place it works.  A point the action names as where one of
+        its things lies is that thing's place already, so it is left to the thing."""
         named = {a for a in action.args if a in self.things}
         lying = {f.args[1] for f in action.pre if f.predicate == AT_POINT and f.args[0] in named}
-        # A thing held above or resting on another it names is at that one's place, and one
-        # its own hand holds is where the hand is anyway (`crossing` counts what hands hold).
+        # A thing held above or resting on another it names is at that one's place.
         over = {f.args[0] for f in action.pre if f.predicate in RESTS_ON and f.args[1] in named}
-        held = {
-            f.args[0] for f in action.pre if f.predicate == HOLDING and f.args[1] in action.hands
-        }
         points = frozenset(a for a in action.args if a in self.y and a not in lying)
-        return points, frozenset(named - over - held)
+        return points, frozenset(named - over)
 
     def work(self, action: GroundAction, places: Mapping[str, frozenset[str]]) -> tuple[float, ...]:
-        """Return the sorted y-values of the points an action works at, given where things
-        are, besides where what its hand holds is."""
+        """Return the sorted y-values of the points an action works at, given where things are."""
         points, things = self.reach(action)
         touched = set(points).union(*(places.get(t, frozenset()) for t in things))
         return tuple(sorted(self.y[p] for p in touched if p in self.y))
 
     def crossing(self, step: Sequence[GroundAction], state: frozenset[Atom]) -> Crossing | None:
         """Return the first two hands of a step whose arms come too close, or None (always
-        None under `free`, and for a step without actions).  Positions are those at the start
-        of the step; a hand is also where the thing it holds is, so one that waits holding
-        something counts too."""
-        if not self.safe or not step:
+        None under `free`).  Positions are those at the start of the step."""
+        if not self.safe or len(step) < 2:
             return None
         places = places_of(state)
-        held = holdings(state)
-        acting = {h: (i, a) for i, a in enumerate(step) for h in a.hands}
-        where: dict[str, tuple[int | None, HandWork]] = {}
-        for hand in self.hands:
-            things = sorted(held.get(hand, ()))
-            points = {p for t in things for p in places.get(t, ())}
-            i, action = acting.get(hand, (None, None))
-            if action is not None:
-                label = str(action)
-                y = set(self.work(action, places))
-            else:
-                label = f"(idle, holding {' '.join(things)})"
-                y = set()
-            y |= {self.y[p] for p in points if p in self.y}
+        done: dict[str, tuple[int, HandWork]] = {}
+        for i, action in enumerate(step):
+            y = self.work(action, places)
             if y:
-                work = HandWork(hand=hand, action=label, y=tuple(sorted(y)), idle=action is None)
-                where[hand] = (i, work)
+                for hand in action.hands:
+                    done[hand] = (i, HandWork(hand=hand, action=str(action), y=y))
         for lower, upper in self.ordered_pairs():
-            if lower not in where or upper not in where:
-                continue
-            (i, low), (j, up) = where[lower], where[upper]
-            if (i is not None and i == j) or held.get(lower, set()) & held.get(upper, set()):
-                continue  # one joint action, or one thing both hands hold
-            if self.too_close(max(low.y), min(up.y)):
-                return Crossing(lower=low, upper=up, clearance=self.clearance)
+            if lower in done and upper in done and done[lower][0] != done[upper][0]:
+                low, up = done[lower][1], done[upper][1]
+                if self.too_close(max(low.y), min(up.y)):
+                    return Crossing(lower=low, upper=up, clearance=self.clearance)
         return None
 
     def pddl_note(self) -> str:
@@ -229,15 +197,6 @@ def places_of(state: Iterable[Atom]) -> dict[str, frozenset[str]]:
 
     for thing in {*at, *below}:
         place(thing, frozenset())
-    return out
-
-
-def holdings(state: Iterable[Atom]) -> dict[str, set[str]]:
-    """Return what each hand holds."""
-    out: dict[str, set[str]] = {}
-    for f in state:
-        if f.predicate == HOLDING and len(f.args) == 2:
-            out.setdefault(f.args[1], set()).add(f.args[0])
     return out
 
 

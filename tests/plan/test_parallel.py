@@ -146,16 +146,12 @@ def test_the_right_hand_high_and_the_left_hand_low_is_a_crossing(domain):
     grasp = instantiate(
         domain, objects, domain.actions["grasp"], ("right", "b2", "b2_spot", "overlap_area")
     )
-    held = instantiate(
-        domain, objects, domain.actions["grasp"], ("left", "b1", "b1_spot", "left_area")
-    ).apply(problem.init)
-    assert move.pre <= held and grasp.pre <= held
-    crossing = rule.crossing([move, grasp], held)
+    crossing = rule.crossing([move, grasp], problem.init)
     assert crossing is not None
     assert crossing.upper.hand == "left" and crossing.lower.hand == "right"
     assert crossing.upper.y == (-0.07, 0.30) and crossing.lower.y == (0.09,)
     assert "-0.160 m" in str(crossing)
-    assert rule_for(rule.y, "free").crossing([move, grasp], held) is None
+    assert rule_for(rule.y, "free").crossing([move, grasp], problem.init) is None
 
 
 def test_optimal_under_safe_costs_the_hand_computed_extra_step_and_proves_it(domain):
