@@ -157,8 +157,9 @@ def steps_apart(
             (j for j in range(n) if j not in done and before[j] <= done),
             key=lambda j: (-chain[j], j),
         )
-        taken: list[int] = []
-        for j in ready:
+        # The first ready action always goes: one action alone never crosses.
+        taken: list[int] = ready[:1]
+        for j in ready[1:]:
             if rule.crossing([*(actions[i] for i in taken), actions[j]], state) is None:
                 taken.append(j)
         step = [actions[i] for i in sorted(taken)]
