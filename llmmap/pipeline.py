@@ -13,6 +13,7 @@ from llmmap.pddl.check import check_problem
 from llmmap.pddl.model import Atom, Problem
 from llmmap.pddl.writer import goal_to_pddl, problem_to_pddl
 from llmmap.plan.model import ParallelPlan
+from llmmap.plan.parallel import DEFAULT_MODE, ParallelMode, ParallelRule
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S, get_planner
 from llmmap.problem.goal import check_instruction, read_goal
 from llmmap.problem.llm_writer import LlmProblemWriter, WriterMode
@@ -50,14 +51,16 @@ def problem_name(task: Task) -> str:
     return f"{task.family.replace('-', '_')}_seed{task.seed}"
 
 
-def _finish(task: Task, plan: ParallelPlan, start: float, **fields) -> PlanningRun:
+def _finish(
+    task: Task, plan: ParallelPlan, start: float, parallel: ParallelMode, **fields
+) -> PlanningRun:
     total = time.perf_counter() - start
     plan = plan.model_copy(update={"stats": plan.stats.model_copy(update={"total_s": total})})
     return PlanningRun(
         family=task.family,
         seed=task.seed,
         plan=plan,
-        report=validate(task, plan),
+        report=validate(task, plan, parallel),
         total_s=total,
         goal_pddl=task.goal_pddl,
         **fields,
@@ -86,11 +89,13 @@ def _write_and_solve(
     llm_options: LlmOptions | None,
     llm_mode: WriterMode,
     max_repairs: int,
+    parallel: ParallelMode,
     goal: tuple[Atom, ...] | None = None,
 ) -> _Written:
     start = time.perf_counter()
     domain = bimanual_domain()
     solver = get_planner(planner)
+    rule = ParallelRule.from_scene(scene, parallel)
     if goal is not None or is_builtin(llm):
         if goal is not None:
             problem, writer = scene_problem(scene, goal, name, GIVEN_GOAL), GIVEN_GOAL
@@ -98,7 +103,7 @@ def _write_and_solve(
             problem, writer = get_writer(BUILTIN).write(scene, instruction, name), BUILTIN
         check_problem(domain, problem)
         written = time.perf_counter()
-        plan = solver.solve(domain, problem, timeout)
+        plan = solver.solve(domain, problem, timeout, rule)
         return _Written(
             problem=problem,
             plan=plan,
@@ -112,7 +117,7 @@ def _write_and_solve(
             scene,
             instruction,
             name,
-            lambda problem: solver.solve(domain, problem, timeout),
+            lambda problem: solver.solve(domain, problem, timeout, rule),
             max_repairs,
         )
     return _Written(
@@ -125,11 +130,14 @@ def _write_and_solve(
     )
 
 
-def _finish_written(task: Task, written: _Written, start: float) -> PlanningRun:
+def _finish_written(
+    task: Task, written: _Written, start: float, parallel: ParallelMode
+) -> PlanningRun:
     return _finish(
         task,
         written.plan,
         start,
+        parallel,
         writer=written.writer,
         problem_pddl=problem_to_pddl(written.problem),
         writer_s=written.writer_s,
@@ -146,12 +154,14 @@ def plan_task(
     llm_options: LlmOptions | None = None,
     llm_mode: WriterMode = WriterMode.PROBLEM,
     max_repairs: int = DEFAULT_MAX_REPAIRS,
+    parallel: ParallelMode = DEFAULT_MODE,
 ) -> PlanningRun:
     """Write the problem for the task, plan it, and execute the plan against the true task.
 
     With `llm="builtin"` the embedded translator writes the problem; otherwise the named
     model does, and parse, check and planner errors go back to it at most `max_repairs`
-    times."""
+    times.  `parallel` is the step rule for the planner and the executor: under `safe` the
+    scene's coordinates keep the arms apart."""
     start = time.perf_counter()
     check_instruction(task.instruction)
     written = _write_and_solve(
@@ -164,8 +174,9 @@ def plan_task(
         llm_options,
         llm_mode,
         max_repairs,
+        parallel,
     )
-    return _finish_written(task, written, start)
+    return _finish_written(task, written, start, parallel)
 
 
 def plan_scene(
@@ -179,21 +190,32 @@ def plan_scene(
     max_repairs: int = DEFAULT_MAX_REPAIRS,
     goal: str | None = None,
     name: str = SCENE_PROBLEM,
+    parallel: ParallelMode = DEFAULT_MODE,
 ) -> PlanningRun:
     """Plan what the instruction asks in a scene of one's own; no answer key needed.
 
     The writer (built-in or `llm`) reads the goal from the instruction; `goal` (a PDDL
     conjunction) skips the writer.  The plan is executed against the scene and the goal as
-    read (`run.goal_pddl`)."""
+    read (`run.goal_pddl`), under the step rule `parallel` as in `plan_task`."""
     start = time.perf_counter()
     given = read_goal(scene, goal) if goal is not None else None
     if given is None or instruction.strip():
         instruction = check_instruction(instruction)
     written = _write_and_solve(
-        scene, instruction, name, llm, planner, timeout, llm_options, llm_mode, max_repairs, given
+        scene,
+        instruction,
+        name,
+        llm,
+        planner,
+        timeout,
+        llm_options,
+        llm_mode,
+        max_repairs,
+        parallel,
+        given,
     )
     task = custom_task(scene, instruction, written.problem.goal)
-    return _finish_written(task, written, start)
+    return _finish_written(task, written, start, parallel)
 
 
 def custom_task(scene: Scene, instruction: str, goal: tuple[Atom, ...]) -> Task:
@@ -208,8 +230,14 @@ def custom_task(scene: Scene, instruction: str, goal: tuple[Atom, ...]) -> Task:
     )
 
 
-def plan_task_directly(task: Task, llm: str, llm_options: LlmOptions | None = None) -> PlanningRun:
-    """The LLM-direct baseline: the model writes the two-hand plan itself; no planner."""
+def plan_task_directly(
+    task: Task,
+    llm: str,
+    llm_options: LlmOptions | None = None,
+    parallel: ParallelMode = DEFAULT_MODE,
+) -> PlanningRun:
+    """The LLM-direct baseline: the model writes the two-hand plan itself; no planner.  The
+    executor judges it under `parallel`."""
     from llmmap.plan.llm_direct import LlmDirectPlanner
 
     start = time.perf_counter()
@@ -219,6 +247,7 @@ def plan_task_directly(task: Task, llm: str, llm_options: LlmOptions | None = No
         task,
         run.plan,
         start,
+        parallel,
         writer=llm,
         problem_pddl=None,
         writer_s=run.llm_s,

@@ -57,6 +57,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         llm_mode=args.llm_mode,
         constrain=args.llm_constrain,
         execute=args.execute,
+        parallel=args.parallel,
     )
     if args.execute == "sim":
         from llmmap.simulate import simulator
@@ -177,7 +178,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "failure kind starts with one of KINDS (comma-separated, e.g. RepairFailed/llm,crash)",
     )
     from llmmap.llm.arguments import add_model_arguments
+    from llmmap.plan.parallel import add_parallel_argument
 
+    add_parallel_argument(p)
     add_model_arguments(p)
     p.set_defaults(run=cmd_bench)
 

@@ -34,6 +34,9 @@ class PlanStats(Frozen):
     # plan of this makespan costs less (proven by the optimal planner only).
     cost: int | None = None
     cost_minimal: bool = False
+    # The step rule the planner kept (llmmap.plan.parallel): plans written before the option
+    # existed followed the paper's free semantics.
+    parallel: Literal["safe", "free"] = "free"
 
 
 class ParallelPlan(Frozen):
