@@ -19,6 +19,7 @@ from llmmap.pddl.check import check_problem
 from llmmap.pddl.model import Problem
 from llmmap.pddl.parser import parse_goal
 from llmmap.pipeline import DEFAULT_PLANNER
+from llmmap.plan.parallel import DEFAULT_MODE, ParallelRule
 from llmmap.plan.planners import get_planner
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.tasks.model import Task
@@ -89,6 +90,7 @@ def test_expected_goal_is_reachable_with_the_default_planner(row):
         goal=parse_goal(row["goal"]),
     )
     check_problem(domain, problem)
-    plan = get_planner(DEFAULT_PLANNER).solve(domain, problem, 60)
+    rule = ParallelRule.from_scene(task.scene, DEFAULT_MODE)
+    plan = get_planner(DEFAULT_PLANNER).solve(domain, problem, 60, rule)
     report = validate(task, plan)
     assert report.success, f"{row['sentence']!r}: {report.failure}"
