@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -23,11 +23,15 @@ from llmmap.plan.model import PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, STORE_BOX_SIZE, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
-GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping
+GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping ...
+# ... but a cup is held high up its wall: the palm sits 8.3 cm above the fingertips, and
+# held at the bottom it would come down on the rim of a 9 cm cup and, tipped, cover its
+# mouth; held here it is 3.8 cm over the rim, room for the beads to run out below it.
+CUP_GRIP_BELOW_RIM = 0.045
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -45,10 +49,20 @@ SPEED_FINE = 0.12  # going down to grasp, place or release, and pushing
 SPEED_JOINT = 0.15  # two hands carrying one object
 MIN_MOVE_S = 0.15
 GRIP_S = 0.35  # fingers closing or opening
-POUR_TILT = math.radians(105)  # how far a cup is tipped over the other
+POUR_TILT = math.radians(105)  # the tipped cup's lip at its lowest, just over the target ...
+# ... reached in stages (angle, seconds): quickly until the beads come to the lip, then slowly
+# on past it, so that they trickle out instead of being thrown across the target.
+POUR_STAGES = (
+    (math.radians(50), 1.0),
+    (math.radians(80), 1.5),
+    (POUR_TILT, 1.5),
+    (math.radians(125), 1.0),
+)
 POUR_HOLD_S = 1.5  # tipped, while the beads run out
+POUR_BACK_S = 1.5  # tipping back
+POUR_LIP_SHORT = 0.015  # the lip this far short of the target's middle, on the base's side
 POUR_ABOVE = 0.02  # the pouring cup's bottom above the target's rim, before tipping
-POUR_LIP = 0.03  # the tipped cup's lip above the target's rim
+POUR_LIP = 0.012  # the tipped cup's lip above the target's rim
 FINGER_OPEN = 0.04  # per finger: 8 cm between them
 FINGER_SQUEEZE = 0.006  # closing this far past an object's faces
 CO_HOLD_GAP = 0.03  # the site's distance from the wall before a joint grasp presses in ...
@@ -322,7 +336,46 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
         return hands.yaw_near(hand, at, heading, math.pi / 2)
     if "banana" in name:  # lying along its x axis: fingers close along its y axis
         return hands.yaw_near(hand, at, heading)
-    return hands.yaw_near(hand, at)
+    return _clear_yaw(hands, hand, name, at)
+
+
+FINGER_SPAN = 0.06  # from the site to the outside of a finger, opened, along the closing axis
+YAW_CHOICES = 12  # round objects: closing directions tried, every 15 degrees
+
+
+def _clear_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
+    """A round object may be held across any diameter: of the closing directions, the one
+    whose fingers come down farthest from the neighbouring objects and the store box, and of
+    those (within 1 cm) the one the wrist reaches most easily."""
+    preferred = hands.yaw_near(hand, at)
+    options = [preferred + math.pi * k / YAW_CHOICES for k in range(YAW_CHOICES)]
+    clearances = [_finger_clearance(hands, name, at, yaw) for yaw in options]
+    best = max(clearances)
+    for yaw, clearance in zip(options, clearances, strict=True):
+        if clearance >= min(best, 0.02) - 0.01:
+            return hands.yaw_near(hand, at, yaw)
+    return preferred
+
+
+def _finger_clearance(hands: Hands, name: str, at: np.ndarray, yaw: float) -> float:
+    """The least horizontal distance from either opened finger to another object's side or
+    a store box's side."""
+    closing = np.array([-math.sin(yaw), math.cos(yaw)])
+    fingers = [at[:2] + side * FINGER_SPAN * closing for side in (-1.0, 1.0)]
+    least = math.inf
+    for obj in hands.scene.objects:
+        if obj.name == name or hands.is_held(obj.name):
+            continue
+        p = hands.world.pose(obj.name)[0][:2]
+        radius = hands.world.shapes[obj.name].radius
+        least = min(least, *(float(np.linalg.norm(f - p)) - radius for f in fingers))
+    for point in hands.scene.points:
+        if point.kind == PointKind.STORE:
+            c = np.array([point.position.x, point.position.y])
+            for f in fingers:
+                outside = np.maximum(np.abs(f - c) - STORE_BOX_SIZE / 2, 0.0)
+                least = min(least, float(np.linalg.norm(outside)))
+    return least
 
 
 # ---- the skills ---------------------------------------------------------------------------
@@ -331,7 +384,8 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
 def grasp(hands: Hands, hand: str, name: str) -> Skill:
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
-    at = obj.position + np.array([0, 0, GRIP_ABOVE_BOTTOM + FINGER_REACH])
+    grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
+    at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
@@ -454,21 +508,26 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     u = np.cross([0.0, 0.0, 1.0], axis)  # horizontal, across the tipping axis
     if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
         u = -u
-    # The lip the water runs over comes right above the target's middle.
-    above = other + u * shape.radius
+    # The lip the water runs over comes just short of the target's middle: the beads leave
+    # it moving on away from the base, across the rest of the target's mouth.
+    above = other + u * (shape.radius + POUR_LIP_SHORT)
     above[2] = hands.top(target) + POUR_ABOVE
     yield from hands.carry(hand, above, turn=False)
     cup = hands.object_pose(name)
     upright = _upright(cup.rotation)
     pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
-    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.
-    tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), POUR_TILT)
-    # Tipped, the lip is the cup's lowest point: it goes down to just over the target's rim.
-    bottom = pivot + tipped @ (above - pivot) - [0, 0, pivot[2] - hands.top(target) - POUR_LIP]
-    tip = hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
-    yield hands.move(hand, tip, 0.2, upright_matters=True)
+    drop = pivot[2] - hands.top(target) - POUR_LIP
+    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.  Tipped
+    # quickly to where the beads reach the lip, then slowly, so they run out rather than
+    # being flung past the target; the lip goes down to just over the target's rim.
+    for angle, seconds in POUR_STAGES:
+        tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), angle)
+        bottom = pivot + tipped @ (above - pivot) - [0, 0, drop * min(angle / POUR_TILT, 1.0)]
+        tip = hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
+        yield replace(hands.move(hand, tip, 0.2, upright_matters=True), duration=seconds)
     yield Wait(POUR_HOLD_S)
-    yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2, True)
+    back = hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2, True)
+    yield replace(back, duration=max(back.duration, POUR_BACK_S))
     yield from hands.carry(hand, start)
 
 

@@ -50,7 +50,9 @@ LIGHT_MESHES = True
 # lie in them.
 BLOCK_SIZE = 0.05
 BLOCK_MASS = 0.08
-CUP_RADIUS = 0.035
+# The Panda's fingers open to 7.5 cm between their pads: a cup 6 cm across leaves them
+# 7 mm either side when they come down around it (7 cm left 2 mm and the rim was knocked).
+CUP_RADIUS = 0.03
 CUP_HEIGHT = 0.09
 CUP_MASS = 0.12
 BOWL_RADIUS = 0.085
