@@ -6,6 +6,7 @@ a joint skill's two hands move as one."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mink
@@ -13,7 +14,7 @@ import mujoco
 import numpy as np
 
 from llmmap.scene.model import Scene
-from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arms_only_model
+from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arm_base, arms_only_model
 
 # Franka Panda joint speed limits (rad/s), from its datasheet.
 JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
@@ -51,6 +52,8 @@ class Pose:
 
 class DualArmIK:
     def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self._ready_sites: dict[str, np.ndarray] = {}
         self.model = arms_only_model(scene)
         self.configuration = mink.Configuration(self.model)
         self.frames = {
@@ -70,6 +73,10 @@ class DualArmIK:
             for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
+        self._joint_ids = {
+            hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
+            for hand in HANDS
+        }
         self.qpos_index = {
             hand: np.array([self.model.joint(f"{hand}/{j}").qposadr[0] for j in ARM_JOINTS])
             for hand in HANDS
@@ -106,14 +113,55 @@ class DualArmIK:
             return
         self.configuration.integrate_inplace(velocity, dt)
 
-    def solve_from_ready(self, hand: str, target: Pose, tolerance: float) -> np.ndarray | None:
+    def solve_from_ready(
+        self, hand: str, target: Pose, tolerance: float, angle_tolerance: float = math.pi
+    ) -> np.ndarray | None:
         """The hand's joints for `target`, solved anew from the ready pose, or None.
 
         The differential IK follows the arm's history and can end in a corner of joint space
         from which a target is out of its reach though not out of the arm's; this finds a
-        solution from the ready pose instead, for the arm to swing over to."""
+        solution from the ready pose instead, for the arm to swing over to.  Failing that, from
+        the ready pose turned about the base towards the target, and from where the arm is."""
+        turned = HOME[hand].copy()
+        turned[0] += self._azimuth_change(hand, target.position)
+        best = None
+        for seed in (HOME[hand], turned, self.arm_q(hand)):
+            solution = self._solve_from(hand, seed, target)
+            if solution is None:
+                continue
+            q, position_error, angle_error = solution
+            if position_error <= tolerance and angle_error <= angle_tolerance:
+                return q
+            if position_error <= tolerance and (best is None or angle_error < best[1]):
+                best = (q, angle_error)
+        return None if best is None else best[0]
+
+    def _azimuth_change(self, hand: str, at: np.ndarray) -> float:
+        """How far the arm turns about its base from the ready pose's hand to `at`."""
+        base = arm_base(self.scene, hand)
+        if hand not in self._ready_sites:
+            self._ready_sites[hand] = self._ready_site(hand)
+        ready = self._ready_sites[hand]
+        a = math.atan2(at[1] - base[1], at[0] - base[0])
+        b = math.atan2(ready[1] - base[1], ready[0] - base[0])
+        return (a - b + math.pi) % (2 * math.pi) - math.pi
+
+    def _ready_site(self, hand: str) -> np.ndarray:
         q = self.configuration.q.copy()
         q[self.qpos_index[hand]] = HOME[hand]
+        return (
+            mink.Configuration(self.model, q)
+            .get_transform_frame_to_world(f"{hand}/{EE_SITE}", "site")
+            .translation()
+        )
+
+    def _solve_from(
+        self, hand: str, seed: np.ndarray, target: Pose
+    ) -> tuple[np.ndarray, float, float] | None:
+        q = self.configuration.q.copy()
+        low = self.model.jnt_range[:, 0][self._joint_ids[hand]]
+        high = self.model.jnt_range[:, 1][self._joint_ids[hand]]
+        q[self.qpos_index[hand]] = np.clip(seed, low + 1e-3, high - 1e-3)
         configuration = mink.Configuration(self.model, q)
         frame = mink.FrameTask(
             f"{hand}/{EE_SITE}",
@@ -137,9 +185,11 @@ class DualArmIK:
                 return None
             configuration.integrate_inplace(velocity, OFFLINE_DT)
         error = frame.compute_error(configuration)
-        if np.linalg.norm(error[:3]) > tolerance:
-            return None
-        return configuration.q[self.qpos_index[hand]].copy()
+        return (
+            configuration.q[self.qpos_index[hand]].copy(),
+            float(np.linalg.norm(error[:3])),
+            float(np.linalg.norm(error[3:])),
+        )
 
     def set_arm_q(self, hand: str, q: np.ndarray) -> None:
         full = self.configuration.q.copy()

@@ -284,7 +284,7 @@ class Runner:
         missed = position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL
         if missed and not motion.swung:
             motion.swung = True
-            q = self.ik.solve_from_ready(hand, target, REACH_TOL / 3)
+            q = self.ik.solve_from_ready(hand, target, REACH_TOL / 3, REACH_ANGLE_TOL)
             if q is not None:  # swing the arm over in joint space, then settle again
                 q_now = self.ik.arm_q(hand)
                 duration = max(float(np.max(np.abs(q - q_now))) / SWING_SPEED, 0.3)

@@ -23,7 +23,7 @@ from llmmap.plan.model import PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, STORE_BOX_SIZE, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, STORE_BOX_SIZE, WALL, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -39,6 +39,14 @@ RELEASE_GAP = 0.003  # an object's bottom above the surface when the fingers ope
 LIFT_AFTER = 0.08  # hand up after letting go
 PUSH_STANDOFF = 0.025  # fingers' distance from the bowl's wall when a push starts
 PUSH_HEIGHT = 0.065  # the site above the table while pushing: fingertips 1.5 cm up
+# Behind a bowl near the arm's base the hand cannot point down (the Panda reaches no hand
+# pointing down within ~12 cm beside its base): there it pushes the bowl's near wall from
+# inside, the fingers' middle starting this far inside the outer wall, 1.9 cm over the
+# bowl's floor.
+NEAR_BASE = 0.16
+WALL_INSIDE_STANDOFF = 0.04
+PUSH_INSIDE_HEIGHT = 0.07
+FINGER_DEPTH = 0.022  # a finger's size along a push
 PARK_Z = 0.2  # a held object's bottom above the table while its hand waits
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
@@ -58,6 +66,7 @@ POUR_STAGES = (
     (POUR_TILT, 1.5),
     (math.radians(125), 1.0),
 )
+POUR_ARC_STEP = math.radians(10)
 POUR_HOLD_S = 1.5  # tipped, while the beads run out
 POUR_BACK_S = 1.5  # tipping back
 POUR_LIP_SHORT = 0.015  # the lip this far short of the target's middle, on the base's side
@@ -214,7 +223,12 @@ class Hands:
         return Move(start, target, duration, upright_matters)
 
     def carry(
-        self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY, turn: bool = True
+        self,
+        hand: str,
+        bottom: np.ndarray,
+        speed: float = SPEED_CARRY,
+        turn: bool = True,
+        into_round: bool = False,
     ) -> Skill:
         """Lift the held object clear, go over the goal and down to it, upright; turned
         about the vertical as its shape allows, so that the wrist stays clear of its limits."""
@@ -225,6 +239,8 @@ class Hands:
         first = upright
         spills = self.world.shapes[hold.obj].container  # a cup of water is carried upright
         period = _turn_period(self.scene.object(hold.obj)) if turn else None
+        if turn and into_round:  # any heading fits a round container: the wrist chooses
+            period = math.pi / 4
         if period is not None:
             held_now = self.reference_object(hand)
             target_yaw = self.yaw_near(hand, bottom, 0.0, period, held_now)
@@ -436,7 +452,8 @@ def _surface_below(hands: Hands, name: str, at: np.ndarray) -> float:
 
 def move_above(hands: Hands, hand: str, name: str, below: str) -> Skill:
     base = hands.world.pose(below)[0]
-    yield from hands.carry(hand, np.array([base[0], base[1], hands.top(below) + HOVER]))
+    bottom = np.array([base[0], base[1], hands.top(below) + HOVER])
+    yield from hands.carry(hand, bottom, into_round=hands.world.shapes[below].container)
 
 
 def place(hands: Hands, hand: str, name: str, below: str) -> Skill:
@@ -473,8 +490,15 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     if length < 1e-3:
         return
     d = np.array([*(direction / length), 0.0])
-    standoff = hands.world.shapes[name].radius + PUSH_STANDOFF
+    shape = hands.world.shapes[name]
+    standoff, contact = shape.radius + PUSH_STANDOFF, shape.radius
     z = hands.scene.table.height + PUSH_HEIGHT
+    behind = np.array([start[0], start[1], z]) - d * standoff
+    near = np.linalg.norm(behind[:2] - arm_base(hands.scene, hand)[:2]) < NEAR_BASE
+    if near and shape.container:  # no room behind it: push its near wall from inside
+        standoff = shape.radius - WALL_INSIDE_STANDOFF
+        contact = shape.radius - WALL - FINGER_DEPTH / 2
+        z = hands.scene.table.height + FLOOR + PUSH_INSIDE_HEIGHT
     # The fingers side by side across the push.
     rotation = top_down(hands.yaw_near(hand, start, math.atan2(d[1], d[0])))
     behind = np.array([start[0], start[1], z]) - d * standoff
@@ -483,7 +507,7 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield hands.move(hand, Pose(behind + [0, 0, APPROACH], rotation), SPEED_FREE)
     yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
-    end = np.array([goal[0], goal[1], z]) - d * (standoff - PUSH_STANDOFF)
+    end = np.array([goal[0], goal[1], z]) - d * contact
     yield hands.move(hand, Pose(end, rotation), SPEED_FINE)
     yield hands.move(hand, Pose(end - d * 0.03, rotation), SPEED_FINE)
     hands.touching[hand].discard(name)
@@ -520,14 +544,28 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.  Tipped
     # quickly to where the beads reach the lip, then slowly, so they run out rather than
     # being flung past the target; the lip goes down to just over the target's rim.
-    for angle, seconds in POUR_STAGES:
-        tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), angle)
+    # A straight move of the hand would cut the chord of the cup's arc about the lip: the arc
+    # is followed in turns of at most POUR_ARC_STEP, down and back up.
+    axis = np.cross(u, [0.0, 0.0, 1.0])
+
+    def tipped_by(angle: float) -> Pose:
+        tipped = rotation_about(axis, angle)
         bottom = pivot + tipped @ (above - pivot) - [0, 0, drop * min(angle / POUR_TILT, 1.0)]
-        tip = hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
-        yield replace(hands.move(hand, tip, 0.2, upright_matters=True), duration=seconds)
+        return hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
+
+    previous = 0.0
+    for stage_angle, seconds in POUR_STAGES:
+        parts = math.ceil((stage_angle - previous) / POUR_ARC_STEP - 1e-9)
+        for k in range(1, parts + 1):
+            angle = previous + (stage_angle - previous) * k / parts
+            move = hands.move(hand, tipped_by(angle), 0.2, upright_matters=True)
+            yield replace(move, duration=seconds / parts)
+        previous = stage_angle
     yield Wait(POUR_HOLD_S)
-    back = hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2, True)
-    yield replace(back, duration=max(back.duration, POUR_BACK_S))
+    parts = math.ceil(previous / POUR_ARC_STEP - 1e-9)
+    for k in range(parts - 1, -1, -1):
+        move = hands.move(hand, tipped_by(previous * k / parts), 0.2, upright_matters=True)
+        yield replace(move, duration=POUR_BACK_S / parts)
     yield from hands.carry(hand, start)
 
 
