@@ -96,13 +96,21 @@ class DualArmIK:
         return Pose(data.site_xpos[sid].copy(), data.site_xmat[sid].reshape(3, 3).copy())
 
     def step(
-        self, targets: dict[str, Pose], dt: float, precise: frozenset[str] = frozenset()
+        self,
+        targets: dict[str, Pose],
+        dt: float,
+        precise: frozenset[str] = frozenset(),
+        heading_free: frozenset[str] = frozenset(),
     ) -> None:
         """Move both arms' joint targets one control period toward their hand targets; the
-        hands in `precise` keep their orientation closely."""
+        hands in `precise` keep their orientation closely, those also in `heading_free` only
+        their tilt (a round cup's turn about the hand's axis does not matter, and holding it
+        too had the IK give up centimetres of position at the wrist's joint limit)."""
         for hand in HANDS:
             self.frames[hand].set_target(targets[hand].se3())
-            cost = PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST
+            cost = np.full(3, PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST)
+            if hand in heading_free:
+                cost[2] = ORIENTATION_COST
             self.frames[hand].set_orientation_cost(cost)
         tasks = [*self.frames.values(), self.posture]
         try:
@@ -126,7 +134,7 @@ class DualArmIK:
         turned[0] += self._azimuth_change(hand, target.position)
         best = None
         for seed in (HOME[hand], turned, self.arm_q(hand)):
-            solution = self._solve_from(hand, seed, target)
+            solution = self.solve_from(hand, seed, target)
             if solution is None:
                 continue
             q, position_error, angle_error = solution
@@ -155,9 +163,11 @@ class DualArmIK:
             .translation()
         )
 
-    def _solve_from(
+    def solve_from(
         self, hand: str, seed: np.ndarray, target: Pose
     ) -> tuple[np.ndarray, float, float] | None:
+        """The arm's joints solved from `seed` for `target`, with the position (m) and
+        orientation (rad) errors left; None if the limits admit no step."""
         q = self.configuration.q.copy()
         low = self.model.jnt_range[:, 0][self._joint_ids[hand]]
         high = self.model.jnt_range[:, 1][self._joint_ids[hand]]
@@ -196,10 +206,15 @@ class DualArmIK:
         full[self.qpos_index[hand]] = q
         self.configuration.update(full)
 
-    def error(self, hand: str, target: Pose) -> tuple[float, float]:
-        """Position error (m) and orientation error (rad) of the IK solution's hand."""
+    def error(self, hand: str, target: Pose, tilt_only: bool = False) -> tuple[float, float]:
+        """Position error (m) and orientation error (rad) of the IK solution's hand; with
+        `tilt_only`, the angle between the hand's axis and the target's."""
         pose = self.site_pose(hand)
-        angle = np.arccos(np.clip((np.trace(pose.rotation.T @ target.rotation) - 1) / 2, -1, 1))
+        if tilt_only:
+            cosine = float(np.dot(pose.rotation[:, 2], target.rotation[:, 2]))
+        else:
+            cosine = (np.trace(pose.rotation.T @ target.rotation) - 1) / 2
+        angle = np.arccos(np.clip(cosine, -1, 1))
         return float(np.linalg.norm(pose.position - target.position)), float(angle)
 
 

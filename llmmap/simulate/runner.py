@@ -167,7 +167,10 @@ class Runner:
             for h, m in (motions or {}).items()
             if m and isinstance(m.spec, Move) and m.spec.upright_matters
         )
-        self.ik.step(targets, CONTROL_DT, precise)
+        heading_free = frozenset(
+            h for h in precise if isinstance(motions[h].spec, Move) and motions[h].spec.heading_free
+        )
+        self.ik.step(targets, CONTROL_DT, precise, heading_free)
         for hand, motion in (swings or {}).items():
             q_from, q_to, start, duration = motion.swing
             s = min((self.time_s + CONTROL_DT - start) / duration, 1.0)
@@ -202,7 +205,8 @@ class Runner:
                 allowed[hand] |= {10 + names.index(o) for o in objects_of(action)}
         for hand in HANDS:
             if hand not in skills:
-                skills[hand] = idle(self.hands, hand, self.rest[hand])
+                used = frozenset(o for a in actions for o in objects_of(a))
+                skills[hand] = idle(self.hands, hand, self.rest[hand], used)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:
@@ -280,7 +284,7 @@ class Runner:
             motion.settling_since = self.time_s
         if error > SETTLE_TOL and self.time_s - motion.settling_since < SETTLE_MAX_S:
             return False
-        position_error, angle_error = self.ik.error(hand, target)
+        position_error, angle_error = self.ik.error(hand, target, motion.spec.heading_free)
         missed = position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL
         if missed and not motion.swung:
             motion.swung = True
@@ -290,12 +294,15 @@ class Runner:
                 duration = max(float(np.max(np.abs(q - q_now))) / SWING_SPEED, 0.3)
                 motion.swing = (q_now, q, self.time_s, duration)
                 motion.start_s, motion.settling_since = self.time_s, None
-                motion.spec = Move(target, target, duration)
+                spec = motion.spec
+                motion.spec = Move(
+                    target, target, duration, spec.upright_matters, spec.heading_free
+                )
                 return False
         if motion.swing is not None and self.time_s - motion.swing[2] < motion.swing[3]:
             return False
         motion.swing = None
-        position_error, angle_error = self.ik.error(hand, target)
+        position_error, angle_error = self.ik.error(hand, target, motion.spec.heading_free)
         if position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL:
             failures.append(
                 Failure(

@@ -85,7 +85,8 @@ class Move:
     start: Pose
     target: Pose
     duration: float
-    upright_matters: bool = False  # keep the orientation close, e.g. a tipped cup's
+    upright_matters: bool = False  # keep the orientation close, e.g. a tipped cup's ...
+    heading_free: bool = False  # ... but for a round cup upright, its turn about the vertical
 
 
 @dataclass(frozen=True)
@@ -214,13 +215,20 @@ class Hands:
 
     # ---- building motions -------------------------------------------------------------
 
-    def move(self, hand: str, target: Pose, speed: float, upright_matters: bool = False) -> Move:
+    def move(
+        self,
+        hand: str,
+        target: Pose,
+        speed: float,
+        upright_matters: bool = False,
+        heading_free: bool = False,
+    ) -> Move:
         start = self.reference[hand]
         distance = float(np.linalg.norm(target.position - start.position))
         angle = _angle(start.rotation, target.rotation)
         duration = max(distance / speed, angle / 1.5, MIN_MOVE_S)
         self.reference[hand] = target
-        return Move(start, target, duration, upright_matters)
+        return Move(start, target, duration, upright_matters, heading_free)
 
     def carry(
         self,
@@ -238,6 +246,7 @@ class Hands:
         upright = _upright(now.rotation)
         first = upright
         spills = self.world.shapes[hold.obj].container  # a cup of water is carried upright
+        alone = sum(h is not None and h.obj == hold.obj for h in self.holds.values()) == 1
         period = _turn_period(self.scene.object(hold.obj)) if turn else None
         if turn and into_round:  # any heading fits a round container: the wrist chooses
             period = math.pi / 4
@@ -260,7 +269,22 @@ class Hands:
                 or rotation is not first
             ):
                 pose = self.hand_for_object(hand, Pose(position, rotation))
-                yield self.move(hand, pose, speed, upright_matters=spills)
+                yield self.move(hand, pose, speed, spills, heading_free=spills and alone)
+
+    def travel(self, hand: str, pose: Pose, going_to: str) -> Skill:
+        """An empty hand's way to `pose` over the table: straight, or, where the fingers would
+        sweep through something standing on the way, over it."""
+        start = self.reference[hand].position
+        top = self._highest_between(start, pose.position, going_to)
+        clear = top + FINGER_REACH + TRAVEL_CLEARANCE
+        if clear > min(start[2], pose.position[2]):
+            high = max(clear, pose.position[2])
+            if start[2] < high - 1e-3:
+                yield self.move(hand, Pose(np.array([*start[:2], high]), pose.rotation), SPEED_FREE)
+            yield self.move(
+                hand, Pose(np.array([*pose.position[:2], high]), pose.rotation), SPEED_FREE
+            )
+        yield self.move(hand, pose, SPEED_FREE)
 
     def reference_object(self, hand: str) -> np.ndarray:
         """Where the held object will be when the hand reaches its reference pose."""
@@ -405,7 +429,7 @@ def grasp(hands: Hands, hand: str, name: str) -> Skill:
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
-    yield hands.move(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), name)
     yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
     hands.opening[hand] = max(shape.radius - FINGER_SQUEEZE, 0.0)
@@ -504,7 +528,7 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     behind = np.array([start[0], start[1], z]) - d * standoff
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
-    yield hands.move(hand, Pose(behind + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(behind + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
     end = np.array([goal[0], goal[1], z]) - d * contact
@@ -583,7 +607,7 @@ def co_hold(hands: Hands, hand: str, name: str) -> Skill:
     rotation = top_down(hands.yaw_near(hand, obj.position, math.pi / 2))
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
-    yield hands.move(hand, Pose(at + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(at + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
     squeeze = at - [0, side * CO_HOLD_SQUEEZE, 0]
@@ -599,10 +623,13 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield from hands.carry(hand, bottom, SPEED_JOINT, turn=False)
 
 
-def idle(hands: Hands, hand: str, rest: Pose) -> Skill:
+def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
-    something parks it half-way towards its own side, high up."""
+    something parks it half-way towards its own side, high up, unless the other hand's action
+    works on it (e.g. pours into it): then it holds still."""
     ref = hands.reference[hand]
+    if hands.holds[hand] is not None and hands.holds[hand].obj in used:
+        return
     if hands.holds[hand] is not None:
         held = hands.reference_object(hand)
         base = arm_base(hands.scene, hand)
