@@ -32,6 +32,8 @@ GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when g
 # held at the bottom it would come down on the rim of a 9 cm cup and, tipped, cover its
 # mouth; held here it is 3.8 cm over the rim, room for the beads to run out below it.
 CUP_GRIP_BELOW_RIM = 0.045
+GRASP_TILT_NEAR = 0.22  # m from the arm's base: closer, the hand leans in a grasp ...
+GRASP_TILT = math.radians(20)  # ... by this much
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -427,6 +429,8 @@ def grasp(hands: Hands, hand: str, name: str) -> Skill:
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
     at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
+    if _beside_base(hands, hand, at):
+        at, rotation = _tilted_grasp(hands, hand, name, at)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
     yield from hands.travel(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), name)
@@ -436,6 +440,35 @@ def grasp(hands: Hands, hand: str, name: str) -> Skill:
     yield Grip(hands.opening[hand])
     hands.weld(hand, name)
     yield hands.move(hand, Pose(at + [0, 0, LIFT_AFTER], rotation), SPEED_FINE)
+
+
+def _beside_base(hands: Hands, hand: str, at: np.ndarray) -> bool:
+    return bool(np.linalg.norm(at[:2] - arm_base(hands.scene, hand)[:2]) < GRASP_TILT_NEAR)
+
+
+def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:
+    """Close to its base the Panda cannot point its hand straight down (its elbow would have
+    to fold past its limit): the hand leans GRASP_TILT about the closing axis, its wrist away
+    from the base, the fingertips where they would be.  The fingers still close level, so a
+    block is still held across two faces; its heading is the one of its allowed yaws whose
+    closing axis lies most across the line to the base."""
+    radial = at[:2] - arm_base(hands.scene, hand)[:2]
+    radial /= np.linalg.norm(radial) or 1.0
+    options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
+    if hands.scene.object(name).kind != "block" and "banana" not in name:
+        options = [math.atan2(radial[1], radial[0]) + math.pi / 2]  # round: exactly across
+    elif "banana" in name:
+        options = options[::2]
+    yaw = min(options, key=lambda y: abs(-math.sin(y) * radial[0] + math.cos(y) * radial[1]))
+    yaw = hands.yaw_near(hand, at, yaw, math.pi)  # the fingers are symmetric
+    upright = top_down(yaw)
+    closing = upright[:, 1]
+    tip = at + upright[:, 2] * FINGER_REACH
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(closing, sign * GRASP_TILT) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
+            return tip + rotation[:, 2] * -FINGER_REACH, rotation
+    return at, upright
 
 
 def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
