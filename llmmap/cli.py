@@ -81,6 +81,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         "llm_options": options,
         "llm_mode": WriterMode(args.llm_mode),
         "max_repairs": args.max_repairs,
+        "parallel": args.parallel,
     }
     if args.direct:
         if args.llm == "builtin":
@@ -91,7 +92,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             if args.goal is None:
                 raise InputError("--direct with --scene needs --goal: the goal to check it by")
             task = custom_task(scene, _instruction(args), read_goal(scene, args.goal))
-        run = plan_task_directly(task, args.llm, options)
+        run = plan_task_directly(task, args.llm, options, args.parallel)
     elif scene is not None:
         instruction = _instruction(args) if args.goal is None else _instruction(args, "")
         run = plan_scene(scene, instruction, goal=args.goal, **writing)
@@ -100,13 +101,16 @@ def cmd_plan(args: argparse.Namespace) -> int:
         run = plan_task(task, **writing)
     if args.json:
         write_json_model(args.json, run.plan)
-    if args.pddl_dir:
+    if args.pddl_dir and run.problem_pddl is not None:  # LLM-direct writes no problem
         from llmmap.domain import domain_text
 
         out = Path(args.pddl_dir)
         out.mkdir(parents=True, exist_ok=True)
         (out / "domain.pddl").write_text(domain_text())
-        (out / "problem.pddl").write_text(run.problem_pddl)
+        from llmmap.plan.parallel import ParallelRule
+
+        note = ParallelRule.from_scene(task.scene, args.parallel).pddl_note()
+        (out / "problem.pddl").write_text(note + run.problem_pddl)
     from llmmap.render.terminal import print_run
 
     title = f"scene {args.scene}" if scene is not None else None
@@ -290,7 +294,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from llmmap.formats import read_plan, read_task
 
     task = read_task(args.task_file)
-    return print_report(validate(task, read_plan(args.plan_file)), args.json, "true goal reached")
+    report = validate(task, read_plan(args.plan_file), args.parallel)
+    return print_report(report, args.json, "true goal reached", rule=True)
 
 
 def print_report(report, as_json: bool, reached: str, rule: bool = False) -> int:
@@ -379,6 +384,9 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     )
     add_planner_arguments(p)
     p.add_argument("--json", metavar="PATH", help="write the plan as JSON")
+    from llmmap.plan.parallel import add_parallel_argument
+
+    add_parallel_argument(p)
     _add_llm_arguments(p)
     p.add_argument("--pddl-dir", metavar="DIR", help="write domain.pddl and problem.pddl here")
     p.add_argument(
@@ -414,6 +422,7 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     p.add_argument("task_file", metavar="TASK.json")
     p.add_argument("plan_file", metavar="PLAN.json")
     p.add_argument("--json", action="store_true", help="print the execution report as JSON")
+    add_parallel_argument(p)
     p.set_defaults(run=cmd_validate)
 
     p = sub.add_parser(

@@ -23,6 +23,7 @@ def words_of(text: str, names: Collection[str]) -> list[str]:
     refuse_non_english(text)
     plain = unicodedata.normalize("NFKC", text).lower().replace("\u2019", "'")
     plain = re.sub(r"'s\b", "", plain).replace("-", " ")
+    plain = re.sub(r"\btop(s|ping|ped)? up\b", "fill up", plain)  # "top up the cup"
     words: list[str] = []
     for token in _TOKEN.findall(plain):
         if "_" in token and token not in names:
@@ -30,6 +31,32 @@ def words_of(text: str, names: Collection[str]) -> list[str]:
         else:
             words.append(token)
     return words
+
+
+# A goal says what must hold at the end; these say what must not, or only when.
+_NOT_GOALS = {
+    "not": "not",
+    "don": "don't",
+    "dont": "don't",
+    "never": "never",
+    "doesn": "doesn't",
+    "shouldn": "shouldn't",
+    "mustn": "mustn't",
+    "unless": "unless",
+    "except": "except",
+    "instead": "instead",
+    "avoid": "avoid",
+}
+
+
+def refuse_conditions(words: Collection[str]) -> None:
+    """'Don't touch the red block', 'unless it is there': the reader reads only what to do."""
+    said = [_NOT_GOALS[w] for w in words if w in _NOT_GOALS]
+    if said:
+        raise TranslationError(
+            f"could not place: '{said[0]}' -- the built-in reader reads what should be done, "
+            "not what should not, nor conditions; say only the goal"
+        )
 
 
 def refuse_non_english(text: str) -> None:

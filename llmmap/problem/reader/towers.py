@@ -11,12 +11,12 @@ plain list is read in the order a person builds it: bottom first.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from llmmap.errors import TranslationError
 from llmmap.problem.reader import words as W
-from llmmap.problem.reader.references import Item, Ref, RefKind
+from llmmap.problem.reader.references import Item, Ref, RefKind, listing
 from llmmap.problem.reader.words import word_set
 
 
@@ -39,6 +39,9 @@ class Sym(Enum):
     TOP_DOWN = "top_down"
     POINT = "point"  # "on the tray": where the pile stands
     ALONE = "alone"  # "on its own": a pile of one
+    APART = "apart"  # "next to them": the block starts a pile of its own beside the others
+    PILED = "piled"  # "on top of each other": one pile, in the order named
+    BESIDE = "beside"  # "next to the yellow block": no goal says where beside a thing is
     WORD = "word"
 
 
@@ -58,8 +61,17 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         *(f"{p} {n}" for p in _PILES for n in ("one", "two", "1", "2")),
         *_alts(
             "another one | the other one | the other is | another of | another with | another is | "
-            "next to it | next to that | beside it | beside that"
+            "one of | one with"
         ),
+    ),
+    Sym.APART: tuple(
+        f"{p} {r}"
+        for p in _alts("next to | beside | besides | alongside | by the side of")
+        for r in _alts(
+            "it | that | this | them | those | the pile | the tower | the stack | the others | "
+            "the other blocks | the first pile | the first one | the first tower | "
+            "the first stack | each other | one another"
+        )
     ),
     Sym.SOFT: (";", ".", "!", "?"),
     Sym.COMMA: (",", ":"),
@@ -77,11 +89,16 @@ _PHRASES: dict[Sym, Iterable[str]] = {
             "at the bottom | on the bottom | at the very bottom | as the base | as the bottom | "
             "at the base | as base | as the foundation"
         ),
-        *(f"at the bottom of the {p}" for p in _PILES),
+        *(f"at the bottom of {a} {p}" for a in ("the", "a", "the first", "a new") for p in _PILES),
     ),
     Sym.TOP: (
         *_alts("on top | at the top | on the top | at the very top | as the top"),
-        *(f"{a} the {p}" for a in ("on top of", "at the top of") for p in _PILES),
+        *(
+            f"{a} {d} {p}"
+            for a in ("on top of", "at the top of")
+            for d in ("the", "a")
+            for p in _PILES
+        ),
     ),
     Sym.BOTTOM_UP: _alts(
         "from bottom to top | bottom to top | from the bottom up | from the bottom to the top | "
@@ -97,6 +114,12 @@ _PHRASES: dict[Sym, Iterable[str]] = {
         "on its own | by itself | alone | separately | in its own pile | as its own pile | "
         "in a pile of its own | on a pile of its own | as a separate pile"
     ),
+    Sym.PILED: _alts(
+        "on top of each other | on top of one another | one on top of the other | on each other | "
+        "one on top of another | one on another | in one pile | in a single pile | in a pile | "
+        "into one pile | into a pile | in one stack | into one stack | in a tower | into a tower"
+    ),
+    Sym.BESIDE: _alts("next to | beside | besides | alongside | near | behind | between"),
     Sym.NOUN: ("block", "blocks", "cube", "cubes", "brick", "bricks", "one", "ones"),
 }
 _TABLE = {tuple(p.split()): sym for sym, phrases in _PHRASES.items() for p in phrases}
@@ -127,7 +150,10 @@ class Mention:
     block: str
     on_prev: bool = False
     point: str | None = None  # "X on the tray"
+    point_at: int | None = None  # where in the symbols that point was said
     alone: bool = False
+    apart: bool = False  # starts a pile beside the others ("put pink next to them")
+    own: bool = False  # put on the point itself, side by side ("put X and Y on the tray")
     marks: set[Sym] = field(default_factory=set)
 
 
@@ -138,7 +164,13 @@ def said(name: str) -> str:
 def read_piles(items: Sequence[Item]) -> list[Pile]:
     """Return the piles a tower description asks for, each bottom first."""
     toks = symbols(items)
+    apart = _each_apart(toks)
+    if not _builds(toks) or apart:  # "put the two blocks in the middle on the tray": each
+        toks = symbols(items, each=True)
     mentions = _mentions(toks)
+    _refuse_unplaced_groups(items, mentions)
+    _refuse_beside(toks)
+    _stacked_after_all(toks, mentions)
     if not mentions:
         if any(isinstance(i, Ref) and i.kind is RefKind.OBJECT and i.plural for i in items):
             raise TranslationError(
@@ -148,21 +180,79 @@ def read_piles(items: Sequence[Item]) -> list[Pile]:
         return []
     points = list(dict.fromkeys(t.text for t in toks if t.sym is Sym.POINT))
     shared = points[0] if len(points) == 1 else None
-    if not _builds(toks):  # "put the red and the blue block on the tray": side by side
+    if not _builds(toks) or apart:  # "put the red and the blue block on the tray": side by side
         nowhere = [said(m.block) for m in mentions if not (m.point or shared)]
         if nowhere:
             raise TranslationError(f"could not tell where to put the {', '.join(nowhere)}")
         return [Pile((m.block,), m.point or shared) for m in mentions]
-    piles = [
-        Pile(tuple(_order(toks, group)), _pile_point(group) or shared)
-        for group in _group(toks, mentions)
-    ]
-    piles = _joined(piles)
+    piles = _joined(_built(toks, mentions, shared))
     used = [b for pile in piles for b in pile.blocks]
     twice = sorted({said(b) for b in used if used.count(b) > 1})
     if twice:
         raise TranslationError(f"the {' and the '.join(twice)} are each named in two piles")
     return piles
+
+
+def _each_apart(toks: Sequence[Tok]) -> bool:
+    """'Put all four blocks on the tray, each one by itself': no single block is named, and
+    the only order word says they stand apart."""
+    syms = {t.sym for t in toks}
+    return (
+        Sym.BLOCK not in syms
+        and bool(syms & {Sym.ALONE, Sym.APART})
+        and not syms & (_ORDER_SYMS - {Sym.ALONE, Sym.APART})
+    )
+
+
+def _built(toks: Sequence[Tok], mentions: Sequence[Mention], shared: str | None) -> list[Pile]:
+    """The piles, each on its own point, else on the one point said of the piles in general
+    ("two piles on the tray: ..."), else beside the pile before ("next to it"). A point said
+    of one block ("the purple block on the tray by itself") is its pile's only."""
+    attached = {m.point_at for m in mentions}
+    if not any(t.sym is Sym.POINT and i not in attached for i, t in enumerate(toks)):
+        shared = None
+    piles: list[Pile] = []
+    for group in _group(toks, mentions):
+        beside = piles[-1].point if piles and group[0].apart else None
+        piles.append(Pile(tuple(_order(toks, group)), _pile_point(group) or shared or beside))
+    return piles
+
+
+def _stacked_after_all(toks: Sequence[Tok], mentions: Sequence[Mention]) -> None:
+    """'Put red and yellow on the tray, with yellow on top of red': not side by side after
+    all, but one pile on the point."""
+    own = {m.block for m in mentions if m.own}
+    for a, b in zip(mentions, mentions[1:], strict=False):
+        rel = _relation(toks, a, b)
+        if rel is not None and {a.block, b.block} <= own and not _only_then(toks, a, b):
+            for m in mentions:
+                if m.own:
+                    m.own, m.point, m.point_at = False, None, None
+            return
+
+
+def _refuse_beside(toks: Sequence[Tok]) -> None:
+    """'Put the red block next to the yellow block': a place beside a thing is no goal."""
+    for tok, after in zip(toks, toks[1:], strict=False):
+        if tok.sym is Sym.BESIDE and after.sym in (Sym.BLOCK, Sym.POINT):
+            raise TranslationError(
+                f"could not place: '{tok.text}' a block -- a goal puts a block on a block, on a "
+                "point or in an area, not beside a thing (say 'on the tray', or 'next to them' "
+                "for a pile beside the others on the same point)"
+            )
+
+
+def _refuse_unplaced_groups(items: Sequence[Item], mentions: Sequence[Mention]) -> None:
+    """'Stack red on the tray and the rest next to it': a group of blocks none of which the
+    description places one by one cannot be left out unsaid."""
+    placed = {m.block for m in mentions}
+    for item in items:
+        if _is_blocks(item) and not item.pronoun and mentions and not placed & set(item.names):
+            assert isinstance(item, Ref)
+            raise TranslationError(
+                f"say how the {listing([said(n) for n in item.names])} stand, e.g. 'the red "
+                "block on the blue block', or 'from bottom to top: red, blue, green'"
+            )
 
 
 _ORDER_SYMS = {
@@ -176,6 +266,8 @@ _ORDER_SYMS = {
     Sym.TOP_DOWN,
     Sym.HARD,
     Sym.ALONE,
+    Sym.APART,
+    Sym.PILED,
 }
 _BUILD_WORDS = set(W.STACK_VERBS) | {"pile", "piles", "tower", "towers", "stack", "stacks"}
 
@@ -209,14 +301,25 @@ def _pile_point(group: Sequence[Mention]) -> str | None:
     return next((m.point for m in group if m.point), None)
 
 
-def symbols(items: Sequence[Item]) -> list[Tok]:
-    """Blocks and points are one symbol each; words are read through the phrase table."""
+def symbols(items: Sequence[Item], each: bool = False) -> list[Tok]:
+    """Blocks and points are one symbol each; words are read through the phrase table. With
+    `each`, a phrase naming several blocks ("the two blocks") is each of them."""
     out: list[Tok] = []
     i = 0
     while i < len(items):
         item = items[i]
         if _is_block(item):
             out.append(Tok(Sym.BLOCK, item.names[0]))
+            i += 1
+            continue
+        if each and _is_blocks(item):
+            assert isinstance(item, Ref)
+            item.check_count()
+        if _is_moved_pronoun(items, i) or (each and _is_blocks(item)):
+            # "take the red block and put it on the tray"
+            assert isinstance(item, Ref)
+            for k, name in enumerate(item.names):
+                out += [Tok(Sym.AND, "and")] * (k > 0) + [Tok(Sym.BLOCK, name)]
             i += 1
             continue
         if isinstance(item, Ref) and item.kind is RefKind.POINT:
@@ -248,13 +351,41 @@ def _is_block(item: Item) -> bool:
     )
 
 
+_RELATION_WORDS = word_set(
+    "on onto of over above atop upon under below beneath underneath to beside besides with"
+)
+
+
+def _is_blocks(item: Item) -> bool:
+    return isinstance(item, Ref) and item.kind is RefKind.OBJECT and len(item.names) > 1
+
+
+def _is_moved_pronoun(items: Sequence[Item], i: int) -> bool:
+    """'it' or 'them' as what is moved; after 'on', 'on top of', 'next to' it is a relation
+    to the block named before, unless the description names no such block ('move the orange
+    block to the middle and put the brown block on it')."""
+    item = items[i]
+    if not (isinstance(item, Ref) and item.kind is RefKind.OBJECT and item.pronoun):
+        return False
+    named = {
+        n
+        for other in items
+        if isinstance(other, Ref) and not other.pronoun and other.kind is RefKind.OBJECT
+        for n in other.names
+    }
+    if not (i > 0 and isinstance(items[i - 1], str) and items[i - 1] in _RELATION_WORDS):
+        # "stack them all on the tray, red at the bottom, then ...": the list says them
+        return len(item.names) == 1 or not set(item.names) <= named
+    return len(item.names) == 1 and not named & set(item.names) and items[i - 1] != "to"
+
+
 def _words_from(items: Sequence[Item], i: int) -> list[str]:
     """The words from item i on, up to the next block or point (other refs give their words)."""
     words: list[str] = []
-    for item in items[i : i + _LONGEST]:
+    for k, item in enumerate(items[i : i + _LONGEST], i):
         if isinstance(item, str):
             words.append(item)
-        elif _is_block(item) or item.kind is RefKind.POINT:
+        elif _is_block(item) or item.kind is RefKind.POINT or _is_moved_pronoun(items, k):
             break
         else:
             words += item.words
@@ -285,11 +416,27 @@ def _mentions(toks: Sequence[Tok]) -> list[Mention]:
     for i, tok in enumerate(toks):
         if tok.sym is Sym.POINT:
             j = i - 1
-            while j >= 0 and (toks[j].sym is Sym.NOUN or toks[j].text in _POINT_GLUE):
+            while j >= 0 and (toks[j].sym in (Sym.NOUN, Sym.APART) or toks[j].text in _POINT_GLUE):
                 j -= 1
             if j in by_at:
-                by_at[j].point = tok.text
+                by_at[j].point, by_at[j].point_at = tok.text, i
+                _side_by_side(toks, j, by_at)
     return mentions
+
+
+_PUT_WORDS = word_set("put place set lay leave drop move bring")
+
+
+def _side_by_side(toks: Sequence[Tok], j: int, by_at: dict[int, Mention]) -> None:
+    """'Put the yellow and orange blocks on the tray': each stands on the point itself, when
+    a plain put (not a stack) names them joined by 'and' or commas only."""
+    run = [j]
+    while run[0] >= 2 and toks[run[0] - 1].sym in (Sym.AND, Sym.COMMA) and run[0] - 2 in by_at:
+        run.insert(0, run[0] - 2)
+    if len(run) < 2 or toks[run[0] - 1].text not in _PUT_WORDS:
+        return
+    for k in run:
+        by_at[k].point, by_at[k].point_at, by_at[k].own = by_at[j].point, by_at[j].point_at, True
 
 
 def _attach(
@@ -297,14 +444,18 @@ def _attach(
 ) -> None:
     """Give each marker of a clause to the block before it there, else to the next block."""
     for i in clause:
-        if toks[i].sym not in (Sym.ON_PREV, Sym.BOTTOM, Sym.TOP, Sym.ALONE):
+        if toks[i].sym not in (Sym.ON_PREV, Sym.BOTTOM, Sym.TOP, Sym.ALONE, Sym.APART):
             continue
         before = [by_at[j] for j in clause if j < i and j in by_at]
         after = [m for m in mentions if m.at > i]
+        if toks[i].sym is Sym.APART:  # the pile beside starts with its clause's first block
+            before = before[:1]
         owner = before[-1] if before else (after[0] if after else None)
         if owner is None:
             continue
-        if toks[i].sym is Sym.ON_PREV:
+        if toks[i].sym is Sym.APART:
+            owner.apart = True
+        elif toks[i].sym is Sym.ON_PREV:
             owner.on_prev = True
         elif toks[i].sym is Sym.ALONE:
             owner.alone = True
@@ -371,8 +522,12 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
         new = (
             Sym.HARD in gap
             or chains
-            or a.alone
+            or (a.alone and not b.on_prev)  # "separately, pink with purple on top of it"
             or b.alone
+            or b.apart
+            or b.own
+            or (a.own and rel is None)
+            or _put_on_point(toks, a, b, rel)
             or (Sym.SOFT in gap and not b.on_prev and not _goes_on_top(b))
             or (several and b.point is not None and rel is not Sym.DOWN)
             or (b.point is not None and here is not None and b.point != here)
@@ -381,7 +536,54 @@ def _group(toks: Sequence[Tok], mentions: Sequence[Mention]) -> list[list[Mentio
             groups.append([b])
         else:
             groups[-1].append(b)
-    return groups
+    return _as_many_as_said(toks, groups)
+
+
+def _put_on_point(toks: Sequence[Tok], a: Mention, b: Mention, rel: Sym | None) -> bool:
+    """'..., and put the yellow block on the tray as well': a block a verb of its own puts on
+    the point itself, not on a block, starts a pile; so does one the point is said again of
+    ('white on the tray, and green on the tray too')."""
+    if b.point is None or rel is Sym.DOWN or b.on_prev or Sym.TOP in b.marks:
+        return False
+    said_again = rel is None and any(t.sym is Sym.POINT for t in toks[: b.at])
+    return said_again or any(t.text in _PUT_WORDS for t in toks[a.at + 1 : b.at])
+
+
+_COUNTS = {"two": 2, "2": 2, "three": 3, "3": 3, "four": 4, "4": 4, "five": 5, "5": 5}
+
+
+def _as_many_as_said(toks: Sequence[Tok], groups: list[list[Mention]]) -> list[list[Mention]]:
+    """'Two piles: brown with blue on it, and then black, green and yellow': where fewer
+    piles were found than said, split at the strongest breaks that no relation crosses."""
+    said_count = max(
+        (
+            _COUNTS.get(a.text, 0)
+            for a, b in zip(toks, toks[1:], strict=False)
+            if b.text in _PILES_SAID
+        ),
+        default=0,
+    )
+    cuts = []
+    for g, group in enumerate(groups):
+        for k, (a, b) in enumerate(zip(group, group[1:], strict=False)):
+            gap = [t.sym for t in toks[a.at + 1 : b.at]]
+            if b.on_prev or b.marks or {Sym.UP, Sym.DOWN} & set(gap):
+                continue
+            strength = sum(s in (Sym.COMMA, Sym.AND, Sym.THEN) for s in gap)
+            if strength:
+                cuts.append((-strength, g, k + 1))
+    needed = said_count - len(groups)
+    if needed <= 0 or len(cuts) < needed:
+        return groups
+    chosen = sorted(cuts)[:needed]
+    out: list[list[Mention]] = []
+    for g, group in enumerate(groups):
+        at = sorted(k for _, gg, k in chosen if gg == g)
+        out += [group[s:e] for s, e in zip([0, *at], [*at, len(group)], strict=True)]
+    return out
+
+
+_PILES_SAID = word_set("piles towers stacks columns")
 
 
 def _goes_on_top(m: Mention) -> bool:
@@ -405,7 +607,8 @@ def _span(toks: Sequence[Tok], group: Sequence[Mention]) -> tuple[int, int]:
 
 def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     """Return the pile's blocks bottom first; a block said to go 'on top' with no other
-    relation goes on top of the rest ('red on blue, then put green on top')."""
+    relation goes on top of the rest ('red on blue, then put green on top'), or on top of
+    the pile so far when a later block goes on it ('pink on top, then white on top of that')."""
     try:
         return _ordered(toks, group)
     except TranslationError:
@@ -413,6 +616,9 @@ def _order(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
         rest = [m for m in group if m not in tops]
         if len(tops) != 1 or not rest or tops[0].point is not None:
             raise
+        later = group[group.index(tops[0]) + 1 :]
+        if any(m.on_prev for m in later):
+            return _ordered(toks, [replace(m, marks=m.marks - {Sym.TOP}) for m in group])
         return [*_ordered(toks, rest), tops[0].block]
 
 
@@ -422,8 +628,10 @@ def _ordered(toks: Sequence[Tok], group: Sequence[Mention]) -> list[str]:
     for k, ((a, b), rel) in enumerate(zip(zip(group, group[1:], strict=False), rels, strict=True)):
         if rel is None or a.block == b.block:
             continue
-        if rel is Sym.UP and _only_then(toks, a, b) and k > 0:
-            # "pink on white, and then purple": on top of the pile so far, not on white
+        repeated = a.block in {m.block for m in group[:k]}
+        if rel is Sym.UP and (_only_then(toks, a, b) or (b.on_prev and repeated)) and k > 0:
+            # "pink on white, and then purple": on top of the pile so far, not on white; so
+            # is "green on the pink block, and black on top of that"
             pairs.append((b.block, _ordered(toks, group[: k + 1])[-1]))
         else:
             pairs.append((b.block, a.block) if rel is Sym.UP else (a.block, b.block))
