@@ -265,10 +265,22 @@ class Runner:
         here = self.hands.reference[idle_hand].position
         for action in actions:
             hand = action.hands[0]
-            where = self.world.pose(objects_of(action)[0])[0]
-            if np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS:
+            if any(
+                np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS
+                for where in self._places_of(action)
+            ):
                 distance = float(np.linalg.norm(self.rest[idle_hand].position - here))
                 skills[hand] = _after(Wait(distance / SPEED_FREE + 0.3), skills[hand])
+
+    def _places_of(self, action: PlanAction) -> list[np.ndarray]:
+        """Where an action works: at each object it names (e.g. the block it goes above, not
+        only the one it holds) and at each point it names that the scene has."""
+        places = [self.world.pose(name)[0] for name in objects_of(action)]
+        points = {p.name for p in self.task.scene.points}
+        for arg in action.args:
+            if arg in points:
+                places.append(self.hands.point_surface(arg)[0])
+        return places
 
     def _finished(self, hand: str, motion: _Motion | None, t: int, failures: list[Failure]) -> bool:
         if motion is None:
