@@ -3,6 +3,7 @@
     python benchmarks/simulate.py                                  # 4 families x seeds 0-19
     python benchmarks/simulate.py --families stackblock-5 --seeds 5 --planner optimal
     python benchmarks/simulate.py --parallel free                  # where plan_task has it
+    python benchmarks/simulate.py --parallel safe --clearance 0.2  # another arms-cross clearance
 
 Each instance is planned with the built-in writer and the chosen planner, checked by the
 symbolic executor, then simulated without pictures.  Prints Markdown (symbolic and
@@ -64,6 +65,18 @@ def _plan_kwargs(parallel: str | None) -> dict[str, str]:
             return {}  # this llmmap has only the paper's semantics
         sys.exit("--parallel safe: this llmmap's planners have no safe rule yet")
     return {"parallel": parallel}
+
+
+def _plan_with_clearance(clearance: float) -> None:
+    """Have the pipeline build its safe rule with another clearance, for this process only."""
+    from llmmap.plan.parallel import ParallelRule
+
+    build = ParallelRule.from_scene.__func__
+
+    def from_scene(cls, scene, mode="safe", clearance_m=clearance):
+        return build(cls, scene, mode, clearance_m)
+
+    ParallelRule.from_scene = classmethod(from_scene)
 
 
 def run_one(family: str, seed: int, planner: str, parallel: str | None) -> Run:
@@ -136,7 +149,16 @@ def main() -> int:
     parser.add_argument("--planner", default="optimal")
     parser.add_argument("--parallel", choices=("safe", "free"), default=None)
     parser.add_argument("--out", default="bench-simulate.json")
+    parser.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        help="plan `safe` with this arms-cross clearance (m) instead of llmmap's constant, "
+        "to measure which clearance the simulator needs",
+    )
     args = parser.parse_args()
+    if args.clearance is not None:
+        _plan_with_clearance(args.clearance)
     families = [f for f in args.families.split(",") if f]
     runs: list[Run] = []
     out = Path(args.out)
