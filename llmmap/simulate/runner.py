@@ -24,6 +24,7 @@ from llmmap.simulate.model import Failure, SimReport, StepReport
 from llmmap.simulate.skills import (
     JOINT,
     SKILL_ARGS,
+    SPEED_CARRY,
     SPEED_FREE,
     Grip,
     Hands,
@@ -260,8 +261,6 @@ class Runner:
     def _give_way(self, idle_hand: str, actions, skills) -> None:
         """A hand going back to rest from where the other hand's action is going to work
         clears out first: the other waits for it."""
-        if self.hands.holds[idle_hand] is not None:
-            return
         here = self.hands.reference[idle_hand].position
         for action in actions:
             hand = action.hands[0]
@@ -270,7 +269,8 @@ class Runner:
                 for where in self._places_of(action)
             ):
                 distance = float(np.linalg.norm(self.rest[idle_hand].position - here))
-                skills[hand] = _after(Wait(distance / SPEED_FREE + 0.3), skills[hand])
+                speed = SPEED_FREE if self.hands.holds[idle_hand] is None else SPEED_CARRY
+                skills[hand] = _after(Wait(distance / speed + 0.3), skills[hand])
 
     def _places_of(self, action: PlanAction) -> list[np.ndarray]:
         """Where an action works: at each object it names (e.g. the block it goes above, not

@@ -49,7 +49,9 @@ NEAR_BASE = 0.16
 WALL_INSIDE_STANDOFF = 0.04
 PUSH_INSIDE_HEIGHT = 0.07
 FINGER_DEPTH = 0.022  # a finger's size along a push
-PARK_Z = 0.2  # a held object's bottom above the table while its hand waits
+PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
+PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
+PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
@@ -658,7 +660,7 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
 
 def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
-    something parks it half-way towards its own side, high up, unless the other hand's action
+    something parks it in front of its own base, high up, unless the other hand's action
     works on it (e.g. pours into it): then it holds still."""
     ref = hands.reference[hand]
     if hands.holds[hand] is not None and hands.holds[hand].obj in used:
@@ -666,7 +668,10 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
     if hands.holds[hand] is not None:
         held = hands.reference_object(hand)
         base = arm_base(hands.scene, hand)
-        park = np.array([held[0], (held[1] + base[1]) / 2, hands.scene.table.height + PARK_Z])
+        # In front of its own base, well clear of the middle where the other hand works.
+        park = np.array(
+            [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
+        )
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
