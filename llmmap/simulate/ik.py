@@ -6,6 +6,7 @@ a joint skill's two hands move as one."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mink
@@ -13,7 +14,7 @@ import mujoco
 import numpy as np
 
 from llmmap.scene.model import Scene
-from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arms_only_model
+from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arm_base, arms_only_model
 
 # Franka Panda joint speed limits (rad/s), from its datasheet.
 JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
@@ -51,6 +52,8 @@ class Pose:
 
 class DualArmIK:
     def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self._ready_sites: dict[str, np.ndarray] = {}
         self.model = arms_only_model(scene)
         self.configuration = mink.Configuration(self.model)
         self.frames = {
@@ -70,6 +73,10 @@ class DualArmIK:
             for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
+        self._joint_ids = {
+            hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
+            for hand in HANDS
+        }
         self.qpos_index = {
             hand: np.array([self.model.joint(f"{hand}/{j}").qposadr[0] for j in ARM_JOINTS])
             for hand in HANDS
@@ -89,13 +96,21 @@ class DualArmIK:
         return Pose(data.site_xpos[sid].copy(), data.site_xmat[sid].reshape(3, 3).copy())
 
     def step(
-        self, targets: dict[str, Pose], dt: float, precise: frozenset[str] = frozenset()
+        self,
+        targets: dict[str, Pose],
+        dt: float,
+        precise: frozenset[str] = frozenset(),
+        heading_free: frozenset[str] = frozenset(),
     ) -> None:
         """Move both arms' joint targets one control period toward their hand targets; the
-        hands in `precise` keep their orientation closely."""
+        hands in `precise` keep their orientation closely, those also in `heading_free` only
+        their tilt (a round cup's turn about the hand's axis does not matter, and holding it
+        too had the IK give up centimetres of position at the wrist's joint limit)."""
         for hand in HANDS:
             self.frames[hand].set_target(targets[hand].se3())
-            cost = PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST
+            cost = np.full(3, PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST)
+            if hand in heading_free:
+                cost[2] = ORIENTATION_COST
             self.frames[hand].set_orientation_cost(cost)
         tasks = [*self.frames.values(), self.posture]
         try:
@@ -106,14 +121,57 @@ class DualArmIK:
             return
         self.configuration.integrate_inplace(velocity, dt)
 
-    def solve_from_ready(self, hand: str, target: Pose, tolerance: float) -> np.ndarray | None:
+    def solve_from_ready(
+        self, hand: str, target: Pose, tolerance: float, angle_tolerance: float = math.pi
+    ) -> np.ndarray | None:
         """The hand's joints for `target`, solved anew from the ready pose, or None.
 
         The differential IK follows the arm's history and can end in a corner of joint space
         from which a target is out of its reach though not out of the arm's; this finds a
-        solution from the ready pose instead, for the arm to swing over to."""
+        solution from the ready pose instead, for the arm to swing over to.  Failing that, from
+        the ready pose turned about the base towards the target, and from where the arm is."""
+        turned = HOME[hand].copy()
+        turned[0] += self._azimuth_change(hand, target.position)
+        best = None
+        for seed in (HOME[hand], turned, self.arm_q(hand)):
+            solution = self.solve_from(hand, seed, target)
+            if solution is None:
+                continue
+            q, position_error, angle_error = solution
+            if position_error <= tolerance and angle_error <= angle_tolerance:
+                return q
+            if position_error <= tolerance and (best is None or angle_error < best[1]):
+                best = (q, angle_error)
+        return None if best is None else best[0]
+
+    def _azimuth_change(self, hand: str, at: np.ndarray) -> float:
+        """How far the arm turns about its base from the ready pose's hand to `at`."""
+        base = arm_base(self.scene, hand)
+        if hand not in self._ready_sites:
+            self._ready_sites[hand] = self._ready_site(hand)
+        ready = self._ready_sites[hand]
+        a = math.atan2(at[1] - base[1], at[0] - base[0])
+        b = math.atan2(ready[1] - base[1], ready[0] - base[0])
+        return (a - b + math.pi) % (2 * math.pi) - math.pi
+
+    def _ready_site(self, hand: str) -> np.ndarray:
         q = self.configuration.q.copy()
         q[self.qpos_index[hand]] = HOME[hand]
+        return (
+            mink.Configuration(self.model, q)
+            .get_transform_frame_to_world(f"{hand}/{EE_SITE}", "site")
+            .translation()
+        )
+
+    def solve_from(
+        self, hand: str, seed: np.ndarray, target: Pose
+    ) -> tuple[np.ndarray, float, float] | None:
+        """The arm's joints solved from `seed` for `target`, with the position (m) and
+        orientation (rad) errors left; None if the limits admit no step."""
+        q = self.configuration.q.copy()
+        low = self.model.jnt_range[:, 0][self._joint_ids[hand]]
+        high = self.model.jnt_range[:, 1][self._joint_ids[hand]]
+        q[self.qpos_index[hand]] = np.clip(seed, low + 1e-3, high - 1e-3)
         configuration = mink.Configuration(self.model, q)
         frame = mink.FrameTask(
             f"{hand}/{EE_SITE}",
@@ -137,19 +195,26 @@ class DualArmIK:
                 return None
             configuration.integrate_inplace(velocity, OFFLINE_DT)
         error = frame.compute_error(configuration)
-        if np.linalg.norm(error[:3]) > tolerance:
-            return None
-        return configuration.q[self.qpos_index[hand]].copy()
+        return (
+            configuration.q[self.qpos_index[hand]].copy(),
+            float(np.linalg.norm(error[:3])),
+            float(np.linalg.norm(error[3:])),
+        )
 
     def set_arm_q(self, hand: str, q: np.ndarray) -> None:
         full = self.configuration.q.copy()
         full[self.qpos_index[hand]] = q
         self.configuration.update(full)
 
-    def error(self, hand: str, target: Pose) -> tuple[float, float]:
-        """Position error (m) and orientation error (rad) of the IK solution's hand."""
+    def error(self, hand: str, target: Pose, tilt_only: bool = False) -> tuple[float, float]:
+        """Position error (m) and orientation error (rad) of the IK solution's hand; with
+        `tilt_only`, the angle between the hand's axis and the target's."""
         pose = self.site_pose(hand)
-        angle = np.arccos(np.clip((np.trace(pose.rotation.T @ target.rotation) - 1) / 2, -1, 1))
+        if tilt_only:
+            cosine = float(np.dot(pose.rotation[:, 2], target.rotation[:, 2]))
+        else:
+            cosine = (np.trace(pose.rotation.T @ target.rotation) - 1) / 2
+        angle = np.arccos(np.clip(cosine, -1, 1))
         return float(np.linalg.norm(pose.position - target.position)), float(angle)
 
 

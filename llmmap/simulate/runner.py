@@ -24,6 +24,7 @@ from llmmap.simulate.model import Failure, SimReport, StepReport
 from llmmap.simulate.skills import (
     JOINT,
     SKILL_ARGS,
+    SPEED_CARRY,
     SPEED_FREE,
     Grip,
     Hands,
@@ -167,7 +168,10 @@ class Runner:
             for h, m in (motions or {}).items()
             if m and isinstance(m.spec, Move) and m.spec.upright_matters
         )
-        self.ik.step(targets, CONTROL_DT, precise)
+        heading_free = frozenset(
+            h for h in precise if isinstance(motions[h].spec, Move) and motions[h].spec.heading_free
+        )
+        self.ik.step(targets, CONTROL_DT, precise, heading_free)
         for hand, motion in (swings or {}).items():
             q_from, q_to, start, duration = motion.swing
             s = min((self.time_s + CONTROL_DT - start) / duration, 1.0)
@@ -202,7 +206,8 @@ class Runner:
                 allowed[hand] |= {10 + names.index(o) for o in objects_of(action)}
         for hand in HANDS:
             if hand not in skills:
-                skills[hand] = idle(self.hands, hand, self.rest[hand])
+                used = frozenset(o for a in actions for o in objects_of(a))
+                skills[hand] = idle(self.hands, hand, self.rest[hand], used)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:
@@ -256,15 +261,26 @@ class Runner:
     def _give_way(self, idle_hand: str, actions, skills) -> None:
         """A hand going back to rest from where the other hand's action is going to work
         clears out first: the other waits for it."""
-        if self.hands.holds[idle_hand] is not None:
-            return
         here = self.hands.reference[idle_hand].position
         for action in actions:
             hand = action.hands[0]
-            where = self.world.pose(objects_of(action)[0])[0]
-            if np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS:
+            if any(
+                np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS
+                for where in self._places_of(action)
+            ):
                 distance = float(np.linalg.norm(self.rest[idle_hand].position - here))
-                skills[hand] = _after(Wait(distance / SPEED_FREE + 0.3), skills[hand])
+                speed = SPEED_FREE if self.hands.holds[idle_hand] is None else SPEED_CARRY
+                skills[hand] = _after(Wait(distance / speed + 0.3), skills[hand])
+
+    def _places_of(self, action: PlanAction) -> list[np.ndarray]:
+        """Where an action works: at each object it names (e.g. the block it goes above, not
+        only the one it holds) and at each point it names that the scene has."""
+        places = [self.world.pose(name)[0] for name in objects_of(action)]
+        points = {p.name for p in self.task.scene.points}
+        for arg in action.args:
+            if arg in points:
+                places.append(self.hands.point_surface(arg)[0])
+        return places
 
     def _finished(self, hand: str, motion: _Motion | None, t: int, failures: list[Failure]) -> bool:
         if motion is None:
@@ -280,22 +296,25 @@ class Runner:
             motion.settling_since = self.time_s
         if error > SETTLE_TOL and self.time_s - motion.settling_since < SETTLE_MAX_S:
             return False
-        position_error, angle_error = self.ik.error(hand, target)
+        position_error, angle_error = self.ik.error(hand, target, motion.spec.heading_free)
         missed = position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL
         if missed and not motion.swung:
             motion.swung = True
-            q = self.ik.solve_from_ready(hand, target, REACH_TOL / 3)
+            q = self.ik.solve_from_ready(hand, target, REACH_TOL / 3, REACH_ANGLE_TOL)
             if q is not None:  # swing the arm over in joint space, then settle again
                 q_now = self.ik.arm_q(hand)
                 duration = max(float(np.max(np.abs(q - q_now))) / SWING_SPEED, 0.3)
                 motion.swing = (q_now, q, self.time_s, duration)
                 motion.start_s, motion.settling_since = self.time_s, None
-                motion.spec = Move(target, target, duration)
+                spec = motion.spec
+                motion.spec = Move(
+                    target, target, duration, spec.upright_matters, spec.heading_free
+                )
                 return False
         if motion.swing is not None and self.time_s - motion.swing[2] < motion.swing[3]:
             return False
         motion.swing = None
-        position_error, angle_error = self.ik.error(hand, target)
+        position_error, angle_error = self.ik.error(hand, target, motion.spec.heading_free)
         if position_error > REACH_TOL or angle_error > REACH_ANGLE_TOL:
             failures.append(
                 Failure(

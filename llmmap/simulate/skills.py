@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -23,11 +23,17 @@ from llmmap.plan.model import PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, STORE_BOX_SIZE, WALL, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
-GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping
+GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping ...
+# ... but a cup is held high up its wall: the palm sits 8.3 cm above the fingertips, and
+# held at the bottom it would come down on the rim of a 9 cm cup and, tipped, cover its
+# mouth; held here it is 3.8 cm over the rim, room for the beads to run out below it.
+CUP_GRIP_BELOW_RIM = 0.045
+GRASP_TILT_NEAR = 0.22  # m from the arm's base: closer, the hand leans in a grasp ...
+GRASP_TILT = math.radians(20)  # ... by this much
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -35,7 +41,17 @@ RELEASE_GAP = 0.003  # an object's bottom above the surface when the fingers ope
 LIFT_AFTER = 0.08  # hand up after letting go
 PUSH_STANDOFF = 0.025  # fingers' distance from the bowl's wall when a push starts
 PUSH_HEIGHT = 0.065  # the site above the table while pushing: fingertips 1.5 cm up
-PARK_Z = 0.2  # a held object's bottom above the table while its hand waits
+# Behind a bowl near the arm's base the hand cannot point down (the Panda reaches no hand
+# pointing down within ~12 cm beside its base): there it pushes the bowl's near wall from
+# inside, the fingers' middle starting this far inside the outer wall, 1.9 cm over the
+# bowl's floor.
+NEAR_BASE = 0.16
+WALL_INSIDE_STANDOFF = 0.04
+PUSH_INSIDE_HEIGHT = 0.07
+FINGER_DEPTH = 0.022  # a finger's size along a push
+PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
+PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
+PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
@@ -45,10 +61,21 @@ SPEED_FINE = 0.12  # going down to grasp, place or release, and pushing
 SPEED_JOINT = 0.15  # two hands carrying one object
 MIN_MOVE_S = 0.15
 GRIP_S = 0.35  # fingers closing or opening
-POUR_TILT = math.radians(105)  # how far a cup is tipped over the other
+POUR_TILT = math.radians(105)  # the tipped cup's lip at its lowest, just over the target ...
+# ... reached in stages (angle, seconds): quickly until the beads come to the lip, then slowly
+# on past it, so that they trickle out instead of being thrown across the target.
+POUR_STAGES = (
+    (math.radians(50), 1.0),
+    (math.radians(80), 1.5),
+    (POUR_TILT, 1.5),
+    (math.radians(125), 1.0),
+)
+POUR_ARC_STEP = math.radians(10)
 POUR_HOLD_S = 1.5  # tipped, while the beads run out
+POUR_BACK_S = 1.5  # tipping back
+POUR_LIP_SHORT = 0.015  # the lip this far short of the target's middle, on the base's side
 POUR_ABOVE = 0.02  # the pouring cup's bottom above the target's rim, before tipping
-POUR_LIP = 0.03  # the tipped cup's lip above the target's rim
+POUR_LIP = 0.012  # the tipped cup's lip above the target's rim
 FINGER_OPEN = 0.04  # per finger: 8 cm between them
 FINGER_SQUEEZE = 0.006  # closing this far past an object's faces
 CO_HOLD_GAP = 0.03  # the site's distance from the wall before a joint grasp presses in ...
@@ -62,7 +89,8 @@ class Move:
     start: Pose
     target: Pose
     duration: float
-    upright_matters: bool = False  # keep the orientation close, e.g. a tipped cup's
+    upright_matters: bool = False  # keep the orientation close, e.g. a tipped cup's ...
+    heading_free: bool = False  # ... but for a round cup upright, its turn about the vertical
 
 
 @dataclass(frozen=True)
@@ -191,16 +219,28 @@ class Hands:
 
     # ---- building motions -------------------------------------------------------------
 
-    def move(self, hand: str, target: Pose, speed: float, upright_matters: bool = False) -> Move:
+    def move(
+        self,
+        hand: str,
+        target: Pose,
+        speed: float,
+        upright_matters: bool = False,
+        heading_free: bool = False,
+    ) -> Move:
         start = self.reference[hand]
         distance = float(np.linalg.norm(target.position - start.position))
         angle = _angle(start.rotation, target.rotation)
         duration = max(distance / speed, angle / 1.5, MIN_MOVE_S)
         self.reference[hand] = target
-        return Move(start, target, duration, upright_matters)
+        return Move(start, target, duration, upright_matters, heading_free)
 
     def carry(
-        self, hand: str, bottom: np.ndarray, speed: float = SPEED_CARRY, turn: bool = True
+        self,
+        hand: str,
+        bottom: np.ndarray,
+        speed: float = SPEED_CARRY,
+        turn: bool = True,
+        into_round: bool = False,
     ) -> Skill:
         """Lift the held object clear, go over the goal and down to it, upright; turned
         about the vertical as its shape allows, so that the wrist stays clear of its limits."""
@@ -210,7 +250,10 @@ class Hands:
         upright = _upright(now.rotation)
         first = upright
         spills = self.world.shapes[hold.obj].container  # a cup of water is carried upright
+        alone = sum(h is not None and h.obj == hold.obj for h in self.holds.values()) == 1
         period = _turn_period(self.scene.object(hold.obj)) if turn else None
+        if turn and into_round:  # any heading fits a round container: the wrist chooses
+            period = math.pi / 4
         if period is not None:
             held_now = self.reference_object(hand)
             target_yaw = self.yaw_near(hand, bottom, 0.0, period, held_now)
@@ -230,7 +273,22 @@ class Hands:
                 or rotation is not first
             ):
                 pose = self.hand_for_object(hand, Pose(position, rotation))
-                yield self.move(hand, pose, speed, upright_matters=spills)
+                yield self.move(hand, pose, speed, spills, heading_free=spills and alone)
+
+    def travel(self, hand: str, pose: Pose, going_to: str) -> Skill:
+        """An empty hand's way to `pose` over the table: straight, or, where the fingers would
+        sweep through something standing on the way, over it."""
+        start = self.reference[hand].position
+        top = self._highest_between(start, pose.position, going_to)
+        clear = top + FINGER_REACH + TRAVEL_CLEARANCE
+        if clear > min(start[2], pose.position[2]):
+            high = max(clear, pose.position[2])
+            if start[2] < high - 1e-3:
+                yield self.move(hand, Pose(np.array([*start[:2], high]), pose.rotation), SPEED_FREE)
+            yield self.move(
+                hand, Pose(np.array([*pose.position[:2], high]), pose.rotation), SPEED_FREE
+            )
+        yield self.move(hand, pose, SPEED_FREE)
 
     def reference_object(self, hand: str) -> np.ndarray:
         """Where the held object will be when the hand reaches its reference pose."""
@@ -322,7 +380,46 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
         return hands.yaw_near(hand, at, heading, math.pi / 2)
     if "banana" in name:  # lying along its x axis: fingers close along its y axis
         return hands.yaw_near(hand, at, heading)
-    return hands.yaw_near(hand, at)
+    return _clear_yaw(hands, hand, name, at)
+
+
+FINGER_SPAN = 0.06  # from the site to the outside of a finger, opened, along the closing axis
+YAW_CHOICES = 12  # round objects: closing directions tried, every 15 degrees
+
+
+def _clear_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
+    """A round object may be held across any diameter: of the closing directions, the one
+    whose fingers come down farthest from the neighbouring objects and the store box, and of
+    those (within 1 cm) the one the wrist reaches most easily."""
+    preferred = hands.yaw_near(hand, at)
+    options = [preferred + math.pi * k / YAW_CHOICES for k in range(YAW_CHOICES)]
+    clearances = [_finger_clearance(hands, name, at, yaw) for yaw in options]
+    best = max(clearances)
+    for yaw, clearance in zip(options, clearances, strict=True):
+        if clearance >= min(best, 0.02) - 0.01:
+            return hands.yaw_near(hand, at, yaw)
+    return preferred
+
+
+def _finger_clearance(hands: Hands, name: str, at: np.ndarray, yaw: float) -> float:
+    """The least horizontal distance from either opened finger to another object's side or
+    a store box's side."""
+    closing = np.array([-math.sin(yaw), math.cos(yaw)])
+    fingers = [at[:2] + side * FINGER_SPAN * closing for side in (-1.0, 1.0)]
+    least = math.inf
+    for obj in hands.scene.objects:
+        if obj.name == name or hands.is_held(obj.name):
+            continue
+        p = hands.world.pose(obj.name)[0][:2]
+        radius = hands.world.shapes[obj.name].radius
+        least = min(least, *(float(np.linalg.norm(f - p)) - radius for f in fingers))
+    for point in hands.scene.points:
+        if point.kind == PointKind.STORE:
+            c = np.array([point.position.x, point.position.y])
+            for f in fingers:
+                outside = np.maximum(np.abs(f - c) - STORE_BOX_SIZE / 2, 0.0)
+                least = min(least, float(np.linalg.norm(outside)))
+    return least
 
 
 # ---- the skills ---------------------------------------------------------------------------
@@ -331,17 +428,49 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
 def grasp(hands: Hands, hand: str, name: str) -> Skill:
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
-    at = obj.position + np.array([0, 0, GRIP_ABOVE_BOTTOM + FINGER_REACH])
+    grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
+    at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
+    if _beside_base(hands, hand, at):
+        at, rotation = _tilted_grasp(hands, hand, name, at)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
-    yield hands.move(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), name)
     yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
     hands.opening[hand] = max(shape.radius - FINGER_SQUEEZE, 0.0)
     yield Grip(hands.opening[hand])
     hands.weld(hand, name)
     yield hands.move(hand, Pose(at + [0, 0, LIFT_AFTER], rotation), SPEED_FINE)
+
+
+def _beside_base(hands: Hands, hand: str, at: np.ndarray) -> bool:
+    return bool(np.linalg.norm(at[:2] - arm_base(hands.scene, hand)[:2]) < GRASP_TILT_NEAR)
+
+
+def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:
+    """Close to its base the Panda cannot point its hand straight down (its elbow would have
+    to fold past its limit): the hand leans GRASP_TILT about the closing axis, its wrist away
+    from the base, the fingertips where they would be.  The fingers still close level, so a
+    block is still held across two faces; its heading is the one of its allowed yaws whose
+    closing axis lies most across the line to the base."""
+    radial = at[:2] - arm_base(hands.scene, hand)[:2]
+    radial /= np.linalg.norm(radial) or 1.0
+    options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
+    if hands.scene.object(name).kind != "block" and "banana" not in name:
+        options = [math.atan2(radial[1], radial[0]) + math.pi / 2]  # round: exactly across
+    elif "banana" in name:
+        options = options[::2]
+    yaw = min(options, key=lambda y: abs(-math.sin(y) * radial[0] + math.cos(y) * radial[1]))
+    yaw = hands.yaw_near(hand, at, yaw, math.pi)  # the fingers are symmetric
+    upright = top_down(yaw)
+    closing = upright[:, 1]
+    tip = at + upright[:, 2] * FINGER_REACH
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(closing, sign * GRASP_TILT) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
+            return tip + rotation[:, 2] * -FINGER_REACH, rotation
+    return at, upright
 
 
 def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
@@ -382,7 +511,8 @@ def _surface_below(hands: Hands, name: str, at: np.ndarray) -> float:
 
 def move_above(hands: Hands, hand: str, name: str, below: str) -> Skill:
     base = hands.world.pose(below)[0]
-    yield from hands.carry(hand, np.array([base[0], base[1], hands.top(below) + HOVER]))
+    bottom = np.array([base[0], base[1], hands.top(below) + HOVER])
+    yield from hands.carry(hand, bottom, into_round=hands.world.shapes[below].container)
 
 
 def place(hands: Hands, hand: str, name: str, below: str) -> Skill:
@@ -419,17 +549,24 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     if length < 1e-3:
         return
     d = np.array([*(direction / length), 0.0])
-    standoff = hands.world.shapes[name].radius + PUSH_STANDOFF
+    shape = hands.world.shapes[name]
+    standoff, contact = shape.radius + PUSH_STANDOFF, shape.radius
     z = hands.scene.table.height + PUSH_HEIGHT
+    behind = np.array([start[0], start[1], z]) - d * standoff
+    near = np.linalg.norm(behind[:2] - arm_base(hands.scene, hand)[:2]) < NEAR_BASE
+    if near and shape.container:  # no room behind it: push its near wall from inside
+        standoff = shape.radius - WALL_INSIDE_STANDOFF
+        contact = shape.radius - WALL - FINGER_DEPTH / 2
+        z = hands.scene.table.height + FLOOR + PUSH_INSIDE_HEIGHT
     # The fingers side by side across the push.
     rotation = top_down(hands.yaw_near(hand, start, math.atan2(d[1], d[0])))
     behind = np.array([start[0], start[1], z]) - d * standoff
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
-    yield hands.move(hand, Pose(behind + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(behind + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
-    end = np.array([goal[0], goal[1], z]) - d * (standoff - PUSH_STANDOFF)
+    end = np.array([goal[0], goal[1], z]) - d * contact
     yield hands.move(hand, Pose(end, rotation), SPEED_FINE)
     yield hands.move(hand, Pose(end - d * 0.03, rotation), SPEED_FINE)
     hands.touching[hand].discard(name)
@@ -454,21 +591,40 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     u = np.cross([0.0, 0.0, 1.0], axis)  # horizontal, across the tipping axis
     if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
         u = -u
-    # The lip the water runs over comes right above the target's middle.
-    above = other + u * shape.radius
+    # The lip the water runs over comes just short of the target's middle: the beads leave
+    # it moving on away from the base, across the rest of the target's mouth.
+    above = other + u * (shape.radius + POUR_LIP_SHORT)
     above[2] = hands.top(target) + POUR_ABOVE
     yield from hands.carry(hand, above, turn=False)
     cup = hands.object_pose(name)
     upright = _upright(cup.rotation)
     pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
-    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.
-    tipped = rotation_about(np.cross(u, [0.0, 0.0, 1.0]), POUR_TILT)
-    # Tipped, the lip is the cup's lowest point: it goes down to just over the target's rim.
-    bottom = pivot + tipped @ (above - pivot) - [0, 0, pivot[2] - hands.top(target) - POUR_LIP]
-    tip = hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
-    yield hands.move(hand, tip, 0.2, upright_matters=True)
+    drop = pivot[2] - hands.top(target) - POUR_LIP
+    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.  Tipped
+    # quickly to where the beads reach the lip, then slowly, so they run out rather than
+    # being flung past the target; the lip goes down to just over the target's rim.
+    # A straight move of the hand would cut the chord of the cup's arc about the lip: the arc
+    # is followed in turns of at most POUR_ARC_STEP, down and back up.
+    axis = np.cross(u, [0.0, 0.0, 1.0])
+
+    def tipped_by(angle: float) -> Pose:
+        tipped = rotation_about(axis, angle)
+        bottom = pivot + tipped @ (above - pivot) - [0, 0, drop * min(angle / POUR_TILT, 1.0)]
+        return hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
+
+    previous = 0.0
+    for stage_angle, seconds in POUR_STAGES:
+        parts = math.ceil((stage_angle - previous) / POUR_ARC_STEP - 1e-9)
+        for k in range(1, parts + 1):
+            angle = previous + (stage_angle - previous) * k / parts
+            move = hands.move(hand, tipped_by(angle), 0.2, upright_matters=True)
+            yield replace(move, duration=seconds / parts)
+        previous = stage_angle
     yield Wait(POUR_HOLD_S)
-    yield hands.move(hand, hands.hand_for_object(hand, Pose(above, upright)), 0.2, True)
+    parts = math.ceil(previous / POUR_ARC_STEP - 1e-9)
+    for k in range(parts - 1, -1, -1):
+        move = hands.move(hand, tipped_by(previous * k / parts), 0.2, upright_matters=True)
+        yield replace(move, duration=POUR_BACK_S / parts)
     yield from hands.carry(hand, start)
 
 
@@ -486,7 +642,7 @@ def co_hold(hands: Hands, hand: str, name: str) -> Skill:
     rotation = top_down(hands.yaw_near(hand, obj.position, math.pi / 2))
     yield Grip(0.0, 0.0)
     hands.opening[hand] = 0.0
-    yield hands.move(hand, Pose(at + [0, 0, APPROACH], rotation), SPEED_FREE)
+    yield from hands.travel(hand, Pose(at + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(at, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
     squeeze = at - [0, side * CO_HOLD_SQUEEZE, 0]
@@ -502,14 +658,20 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield from hands.carry(hand, bottom, SPEED_JOINT, turn=False)
 
 
-def idle(hands: Hands, hand: str, rest: Pose) -> Skill:
+def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
-    something parks it half-way towards its own side, high up."""
+    something parks it in front of its own base, high up, unless the other hand's action
+    works on it (e.g. pours into it): then it holds still."""
     ref = hands.reference[hand]
+    if hands.holds[hand] is not None and hands.holds[hand].obj in used:
+        return
     if hands.holds[hand] is not None:
         held = hands.reference_object(hand)
         base = arm_base(hands.scene, hand)
-        park = np.array([held[0], (held[1] + base[1]) / 2, hands.scene.table.height + PARK_Z])
+        # In front of its own base, well clear of the middle where the other hand works.
+        park = np.array(
+            [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
+        )
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
