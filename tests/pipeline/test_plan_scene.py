@@ -36,7 +36,11 @@ def test_a_generated_scene_and_its_words_plan_like_the_task(family, seed):
     run = plan_scene(task.scene, task.instruction)
     assert run.report.success and run.family == "custom"
     assert set(parse_goal(run.goal_pddl)) == set(parse_goal(task.goal_pddl))
-    assert run.plan.steps == plan_task(task).plan.steps
+    # The same problem gets the same proven makespan; which of several equally short plans
+    # comes back may differ, since the fewest-actions search is budgeted in wall time.
+    as_task = plan_task(task).plan
+    assert run.plan.stats.makespan_optimal and as_task.stats.makespan_optimal
+    assert run.plan.makespan == as_task.makespan
     # The plan also reaches the answer key the scene was generated with.
     assert validate(task, run.plan).success
 
