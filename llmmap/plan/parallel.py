@@ -39,7 +39,6 @@ DEFAULT_MODE: ParallelMode = "safe"
 DEFAULT_CLEARANCE_M = 0.12
 # Hands mounted along y from the robot's right to its left, when the scene names no mounts.
 DEFAULT_HAND_ORDER = ("right", "left")
-ORIGIN_SUFFIX = "_origin"
 # The domain's facts of where a thing is: lying or held at a point; or resting on, or held
 # right above, another thing, whose place it then shares.
 AT_POINT = "object_at_point"

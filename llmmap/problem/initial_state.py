@@ -5,13 +5,8 @@ from __future__ import annotations
 from llmmap.domain import HANDS
 from llmmap.errors import SceneError
 from llmmap.pddl.model import Atom
-from llmmap.scene.model import Cell, Scene
+from llmmap.scene.model import Cell, Scene, spot_name
 from llmmap.scene.recognizer import SceneLayout, recognize
-
-
-def spot_name(object_name: str) -> str:
-    """Return the point where an object lies at the start: every object is always at some point."""
-    return f"{object_name}_spot"
 
 
 def scene_objects(scene: Scene) -> dict[str, str]:

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from llmmap.problem.initial_state import spot_name
-from llmmap.scene.model import Cell, Scene, SceneObject, ScenePoint
+from llmmap.scene.model import Cell, Scene, SceneObject, ScenePoint, spot_name
 from llmmap.scene.recognizer import SceneLayout
 
 

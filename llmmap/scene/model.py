@@ -53,6 +53,11 @@ class Area(StrEnum):
         return None
 
 
+def spot_name(object_name: str) -> str:
+    """Return the point where an object lies at the start: every object is always at some point."""
+    return f"{object_name}_spot"
+
+
 class Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -414,7 +419,7 @@ class Scene(_OmitsUnset):
         taken = {
             **{h: "a hand" for h in cell.hand_names},
             **{a: "an area" for a in cell.area_names},
-            **{f"{o.name}_spot": f"the start point of {o.name}" for o in self.objects},
+            **{spot_name(o.name): f"the start point of {o.name}" for o in self.objects},
         }
         clashes = [f"{n!r} (already {taken[n]})" for n in names if n in taken]
         if clashes:
