@@ -187,6 +187,11 @@ class CellHand(Frozen):
     mount: Position
     home: str  # the area the arm is mounted over (the domain's arm_at)
     reaches: tuple[str, ...] = Field(min_length=1)
+    label: str = ""  # how a person says it: "the left robot's right hand"; "" for "the NAME hand"
+
+    @property
+    def spoken(self) -> str:
+        return self.label or f"the {self.name} hand"
 
     @model_validator(mode="after")
     def _home_reached(self) -> CellHand:
