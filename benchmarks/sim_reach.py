@@ -19,10 +19,9 @@ import math
 import numpy as np
 from pydantic import BaseModel
 
-from llmmap.simulate.ik import HOME, DualArmIK, Pose
+from llmmap.simulate.ik import DualArmIK, Pose
 from llmmap.simulate.runner import REACH_ANGLE_TOL, REACH_TOL
 from llmmap.simulate.skills import top_down
-from llmmap.simulate.world import HANDS
 from llmmap.tasks.registry import PAPER_FAMILIES, generate
 
 HEADINGS = (0.0, math.pi / 4, math.pi / 2, -math.pi / 4)
@@ -38,7 +37,7 @@ class ReachMap(BaseModel):
 
 def reached(ik: DualArmIK, hand: str, at: np.ndarray) -> bool:
     for yaw in HEADINGS:
-        solution = ik.solve_from(hand, HOME[hand], Pose(at, top_down(yaw)))
+        solution = ik.solve_from(hand, ik.home[hand], Pose(at, top_down(yaw)))
         if solution and solution[1] <= REACH_TOL and solution[2] <= REACH_ANGLE_TOL:
             return True
     return False
@@ -56,7 +55,7 @@ def main() -> None:
     xs = [round(x, 3) for x in np.arange(table.x_min + 0.025, table.x_max, args.step)]
     ys = [round(y, 3) for y in np.arange(table.y_min + 0.025, table.y_max, args.step)]
     maps = []
-    for hand in HANDS:
+    for hand in ik.hands:
         grid = [
             [reached(ik, hand, np.array([x, y, table.height + args.height])) for y in ys]
             for x in xs

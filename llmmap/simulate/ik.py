@@ -1,7 +1,7 @@
-"""Differential IK for both arms in one quadratic program (mink), with joint and speed limits.
+"""Differential IK for all arms in one quadratic program (mink), with joint and speed limits.
 
-The IK runs on a model of the two arms alone, at the same bases as in the world: its joint
-solution is the position target of the world's arm servos.  One solve covers both hands, so
+The IK runs on a model of the arms alone, at the same bases as in the world: its joint
+solution is the position target of the world's arm servos.  One solve covers every hand, so
 a joint skill's two hands move as one."""
 
 from __future__ import annotations
@@ -14,7 +14,14 @@ import mujoco
 import numpy as np
 
 from llmmap.scene.model import Scene
-from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arm_base, arms_only_model
+from llmmap.simulate.world import (
+    ARM_JOINTS,
+    EE_SITE,
+    arm_base,
+    arms_only_model,
+    hand_names,
+    outward,
+)
 
 # Franka Panda joint speed limits (rad/s), from its datasheet.
 JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
@@ -27,6 +34,12 @@ HOME_LEFT = np.array([0.398, -0.877, -0.852, -2.759, -0.684, 0.417, -2.592])
 # The right arm mirrors it in the x-z plane: the joints about vertical axes change sign.
 MIRROR = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 HOME = {"left": HOME_LEFT, "right": HOME_LEFT * MIRROR}
+
+
+def home(scene: Scene, hand: str) -> np.ndarray:
+    """An arm's ready pose: the left arm's, or its mirror for an arm right of the cell's
+    middle, so that every elbow leans away from the arms on the other side."""
+    return HOME["left"] if outward(scene, hand) > 0 else HOME["right"]
 POSITION_COST = 1.0
 ORIENTATION_COST = 0.15  # metres matter more than a few degrees of wrist ...
 PRECISE_ORIENTATION_COST = 0.5  # ... except where the orientation is the point (pouring)
@@ -51,8 +64,12 @@ class Pose:
 
 
 class DualArmIK:
+    """The IK of all the cell's arms (two on NICOL, hence the name)."""
+
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
+        self.hands = hand_names(scene)
+        self.home = {hand: home(scene, hand) for hand in self.hands}
         self._ready_sites: dict[str, np.ndarray] = {}
         self.model = arms_only_model(scene)
         self.configuration = mink.Configuration(self.model)
@@ -64,26 +81,26 @@ class DualArmIK:
                 orientation_cost=ORIENTATION_COST,
                 lm_damping=0.01,
             )
-            for hand in HANDS
+            for hand in self.hands
         }
         self.posture = mink.PostureTask(self.model, cost=POSTURE_COST)
         speeds = {
             f"{hand}/{joint}": speed
-            for hand in HANDS
+            for hand in self.hands
             for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
         self._joint_ids = {
             hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
-            for hand in HANDS
+            for hand in self.hands
         }
         self.qpos_index = {
             hand: np.array([self.model.joint(f"{hand}/{j}").qposadr[0] for j in ARM_JOINTS])
-            for hand in HANDS
+            for hand in self.hands
         }
         q = self.model.qpos0.copy()
-        for hand in HANDS:
-            q[self.qpos_index[hand]] = HOME[hand]
+        for hand in self.hands:
+            q[self.qpos_index[hand]] = self.home[hand]
         self.configuration.update(q)
         self.posture.set_target(q)
 
@@ -106,7 +123,7 @@ class DualArmIK:
         hands in `precise` keep their orientation closely, those also in `heading_free` only
         their tilt (a round cup's turn about the hand's axis does not matter, and holding it
         too had the IK give up centimetres of position at the wrist's joint limit)."""
-        for hand in HANDS:
+        for hand in self.hands:
             self.frames[hand].set_target(targets[hand].se3())
             cost = np.full(3, PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST)
             if hand in heading_free:
@@ -130,10 +147,10 @@ class DualArmIK:
         from which a target is out of its reach though not out of the arm's; this finds a
         solution from the ready pose instead, for the arm to swing over to.  Failing that, from
         the ready pose turned about the base towards the target, and from where the arm is."""
-        turned = HOME[hand].copy()
+        turned = self.home[hand].copy()
         turned[0] += self._azimuth_change(hand, target.position)
         best = None
-        for seed in (HOME[hand], turned, self.arm_q(hand)):
+        for seed in (self.home[hand], turned, self.arm_q(hand)):
             solution = self.solve_from(hand, seed, target)
             if solution is None:
                 continue
@@ -156,7 +173,7 @@ class DualArmIK:
 
     def _ready_site(self, hand: str) -> np.ndarray:
         q = self.configuration.q.copy()
-        q[self.qpos_index[hand]] = HOME[hand]
+        q[self.qpos_index[hand]] = self.home[hand]
         return (
             mink.Configuration(self.model, q)
             .get_transform_frame_to_world(f"{hand}/{EE_SITE}", "site")

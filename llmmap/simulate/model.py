@@ -25,11 +25,11 @@ class StepReport(Frozen):
     step: int  # 1-based
     actions: tuple[str, ...]  # as the plan writes them, e.g. "(grasp left b1 b1_spot left_area)"
     sim_s: float  # simulated seconds the step took
-    arm_arm_contacts: int  # control ticks (20 ms) with the two arms touching
+    arm_arm_contacts: int  # control ticks (20 ms) with two arms touching
     arm_object_contacts: int  # ticks with an arm touching an object its action does not name
     reach_failures: int
-    # The least y of the left hand minus y of the right hand during the step (negative: the
-    # hands crossed): what clearance between the hands kept the arms apart.
+    # The least y of a hand minus y of its right neighbour in the cell during the step
+    # (negative: the hands crossed): what clearance between the hands kept the arms apart.
     hands_gap_y: float = 0.0
     failures: tuple[str, ...] = ()
 
@@ -40,7 +40,7 @@ class SimReport(Frozen):
     seed: int
     success: bool  # the true goal holds from the poses, and no contact, reach failure or drop
     goal_reached: bool
-    arm_arm_contacts: int  # control ticks (20 ms) in which the arms touched
+    arm_arm_contacts: int  # control ticks (20 ms) in which two arms touched
     arm_object_contacts: int
     reach_failures: int
     dropped: tuple[str, ...] = ()  # objects that fell off the table or toppled

@@ -15,8 +15,9 @@ import numpy as np
 
 from llmmap.errors import SimulatorMissing
 
-CAMERA_LOOKAT = (0.7, 0.0, 0.85)
-CAMERA_DISTANCE = 2.1
+CAMERA_LOOKAT = (0.7, 0.0, 0.85)  # over the NICOL table's middle ...
+CAMERA_DISTANCE = 2.1  # ... from where its 1.6 m width fills the picture
+NICOL_TABLE_WIDTH = 1.6
 CAMERA_AZIMUTH = 0.0  # degrees: from behind the arms, looking along +x as the robot does
 CAMERA_ELEVATION = -58.0
 GIF_EVERY = 2  # frames: the GIF keeps every second frame ...
@@ -37,7 +38,7 @@ def gl_backend() -> str:
 class Recorder:
     """Frames at a fixed rate of simulated time, and one keyframe at the end of each step."""
 
-    def __init__(self, model, data, size: tuple[int, int], fps: int) -> None:
+    def __init__(self, model, data, size: tuple[int, int], fps: int, table=None) -> None:
         import mujoco
 
         self._mujoco = mujoco
@@ -54,6 +55,11 @@ class Recorder:
         self.camera = mujoco.MjvCamera()
         self.camera.lookat[:] = CAMERA_LOOKAT
         self.camera.distance = CAMERA_DISTANCE
+        if table is not None:  # frame the whole table, however wide: further back for wider
+            width = table.y_max - table.y_min
+            self.camera.lookat[1] = (table.y_min + table.y_max) / 2
+            self.camera.lookat[2] = table.height + 0.02
+            self.camera.distance = CAMERA_DISTANCE * max(width / NICOL_TABLE_WIDTH, 1.0)
         self.camera.azimuth = CAMERA_AZIMUTH
         self.camera.elevation = CAMERA_ELEVATION
         self.frames: list = []
@@ -66,6 +72,10 @@ class Recorder:
 
     def visible_share(self, geom: str) -> float:
         """The share of the picture a geom covers: what the camera sees of it."""
+        return float(np.mean(self.visible(geom)))
+
+    def visible(self, geom: str) -> np.ndarray:
+        """Which pixels of the picture show the geom."""
         mujoco = self._mujoco
         gid = mujoco.mj_name2id(self.renderer.model, mujoco.mjtObj.mjOBJ_GEOM, geom)
         self.renderer.enable_segmentation_rendering()
@@ -75,7 +85,7 @@ class Recorder:
         finally:
             self.renderer.disable_segmentation_rendering()
         is_geom = ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM)
-        return float(np.mean(is_geom & (ids[..., 0] == gid)))
+        return is_geom & (ids[..., 0] == gid)
 
     def on_tick(self, time_s: float) -> None:
         if time_s + 1e-9 >= self._next_s:

@@ -1,8 +1,9 @@
-"""Run a plan on the two simulated arms, step by step, and judge it from physics.
+"""Run a plan on the simulated arms (one per hand of the scene's cell), step by step, and
+judge it from physics.
 
-Control runs at 50 Hz: each tick solves the IK for both hands' targets on their paths and
-sets the arms' position servos; physics runs at 500 Hz in between.  A step ends when every
-motion of both hands has ended and the hands have settled on their targets."""
+Control runs at 50 Hz: each tick solves the IK for all hands' targets on their paths and
+sets the arms' position servos; physics runs at 250 Hz in between.  A step ends when every
+motion of every hand has ended and the hands have settled on their targets."""
 
 from __future__ import annotations
 
@@ -30,12 +31,20 @@ from llmmap.simulate.skills import (
     Hands,
     Move,
     Wait,
+    arguments_fit,
     idle,
     objects_of,
     skill_for,
     top_down,
 )
-from llmmap.simulate.world import ARM_JOINTS, FINGER_JOINTS, HANDS, TIMESTEP, arm_base, build_world
+from llmmap.simulate.world import (
+    ARM_JOINTS,
+    FINGER_JOINTS,
+    TIMESTEP,
+    arm_base,
+    build_world,
+    outward,
+)
 from llmmap.tasks.model import Task
 
 CONTROL_DT = 0.02  # s: the IK and servo targets are updated at 50 Hz
@@ -49,11 +58,11 @@ SWING_SPEED = 1.0  # rad/s of the fastest joint when an arm swings to a fresh IK
 GIVE_WAY_RADIUS = 0.2  # m between a hand leaving and where the other's action works
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
-AREAS = ("left_area", "overlap_area", "right_area")
 REST_FORWARD = 0.15  # m: a resting hand in front of its base ...
 REST_OUTWARD = 0.1  # ... this much further out ...
 REST_HEIGHT = 0.35  # ... and this high above the table
 REST_IK_TICKS = 150
+OBJECT_CODE = 100  # geom owners: arm k is k + 1 (k from 0), object k is OBJECT_CODE + k
 
 Tick = Callable[[float], None]  # called after every control tick with the simulated time
 
@@ -63,11 +72,19 @@ def check_plan(task: Task, plan: ParallelPlan) -> None:
     judge.check_judgeable(task)
     scene = task.scene
     known = {o.name for o in scene.objects} | {p.name for p in scene.points}
-    known |= {spot_name(o.name) for o in scene.objects} | set(AREAS) | set(HANDS)
+    cell = scene.robot_cell
+    known |= {spot_name(o.name) for o in scene.objects} | set(cell.area_names)
+    known |= set(cell.hand_names)
     for _, t, action in plan.numbered():
         if action.action not in SKILL_ARGS:
             raise InputError(f"step {t + 1}: {action.action!r} is not a skill of the domain")
-        if len(action.args) != SKILL_ARGS[action.action]:
+        unknown_hands = [h for h in action.hands if h not in cell.hand_names]
+        if unknown_hands:
+            raise InputError(
+                f"step {t + 1}: {action} is for hand {unknown_hands[0]!r}; the scene's cell "
+                f"has the hands {', '.join(cell.hand_names)}"
+            )
+        if not arguments_fit(action):
             raise InputError(f"step {t + 1}: {action} needs {SKILL_ARGS[action.action]} arguments")
         for arg in action.args:
             if arg not in known:
@@ -92,17 +109,19 @@ class Runner:
     def __init__(self, task: Task) -> None:
         self.task = task
         self.world = build_world(task.scene)
+        self.hands_order = self.world.hands
         self.ik = DualArmIK(task.scene)
         m = self.world.model
         self.arm_actuators = {
-            hand: [m.actuator(f"{hand}/panda0_joint{i}").id for i in range(1, 8)] for hand in HANDS
+            hand: [m.actuator(f"{hand}/panda0_joint{i}").id for i in range(1, 8)]
+            for hand in self.hands_order
         }
         self.finger_actuators = {
             hand: [
                 m.actuator(f"{hand}/{n}").id
                 for n in ("r_gripper_finger_joint", "l_gripper_finger_joint")
             ]
-            for hand in HANDS
+            for hand in self.hands_order
         }
         self.rest = self._rest_poses()
         self._start_arms()
@@ -115,18 +134,19 @@ class Runner:
     def _rest_poses(self) -> dict[str, Pose]:
         """Each hand rests above its own side, behind the objects, out of the other's way."""
         rest = {}
-        for hand in HANDS:
+        for hand in self.hands_order:
             base = arm_base(self.task.scene, hand)
-            position = base + np.array([REST_FORWARD, REST_OUTWARD * np.sign(base[1]), 0.0])
+            side = outward(self.task.scene, hand)
+            position = base + np.array([REST_FORWARD, REST_OUTWARD * side, 0.0])
             position[2] = self.task.scene.table.height + REST_HEIGHT
             rest[hand] = Pose(position, top_down(0.0))
         for _ in range(REST_IK_TICKS):
             self.ik.step(rest, CONTROL_DT)
-        return {hand: self.ik.site_pose(hand) for hand in HANDS}
+        return {hand: self.ik.site_pose(hand) for hand in self.hands_order}
 
     def _start_arms(self) -> None:
         m, d = self.world.model, self.world.data
-        for hand in HANDS:
+        for hand in self.hands_order:
             q = self.ik.arm_q(hand)
             for joint, value in zip(ARM_JOINTS, q, strict=True):
                 d.qpos[m.joint(f"{hand}/{joint}").qposadr[0]] = value
@@ -135,24 +155,24 @@ class Runner:
         mujoco.mj_forward(m, d)
 
     def _geom_owners(self) -> np.ndarray:
-        """Per geom: 1 left arm, 2 right arm, 10 + k the k-th object, 0 anything else."""
+        """Per geom: k + 1 the k-th hand's arm, OBJECT_CODE + k the k-th object, 0 else."""
         m = self.world.model
         owner = np.zeros(m.ngeom, dtype=int)
         names = [o.name for o in self.task.scene.objects]
         for g in range(m.ngeom):
             body = m.body(m.geom_bodyid[g]).name
-            for k, hand in enumerate(HANDS):
+            for k, hand in enumerate(self.hands_order):
                 if body.startswith(f"{hand}/"):
                     owner[g] = k + 1
             if body in names:
-                owner[g] = 10 + names.index(body)
+                owner[g] = OBJECT_CODE + names.index(body)
         return owner
 
     # ---- one control tick ---------------------------------------------------------------
 
     def _targets(self, motions: dict[str, _Motion | None]) -> dict[str, Pose]:
         targets = {}
-        for hand in HANDS:
+        for hand in self.hands_order:
             motion = motions[hand]
             if motion is not None and isinstance(motion.spec, Move):
                 targets[hand] = _along(motion, self.time_s)
@@ -177,7 +197,7 @@ class Runner:
             s = min((self.time_s + CONTROL_DT - start) / duration, 1.0)
             self.ik.set_arm_q(hand, q_from + (3 * s * s - 2 * s**3) * (q_to - q_from))
         d = self.world.data
-        for hand in HANDS:
+        for hand in self.hands_order:
             d.ctrl[self.arm_actuators[hand]] = self.ik.arm_q(hand)
             d.ctrl[self.finger_actuators[hand]] = self.hands.opening[hand]
         arm_arm = unplanned = False
@@ -185,12 +205,15 @@ class Runner:
             mujoco.mj_step(self.world.model, d)
             if d.ncon:
                 pairs = self.owner[d.contact.geom[: d.ncon]]
-                arm_arm |= bool(np.any((pairs.min(axis=1) == 1) & (pairs.max(axis=1) == 2)))
+                low, high = pairs.min(axis=1), pairs.max(axis=1)
+                arm_arm |= bool(np.any((low >= 1) & (high < OBJECT_CODE) & (low != high)))
                 unplanned |= _unplanned(pairs, allowed)
         contacts["arm_arm"] += arm_arm
         contacts["arm_object"] += unplanned
-        gap = self.hands.site("left").position[1] - self.hands.site("right").position[1]
-        contacts["gap"] = min(contacts.get("gap", gap), gap)
+        ys = [self.hands.site(hand).position[1] for hand in self.hands_order]
+        if len(ys) > 1:  # each hand's y minus its right neighbour's: negative, they crossed
+            gap = min(a - b for a, b in zip(ys, ys[1:], strict=False))
+            contacts["gap"] = min(contacts.get("gap", gap), gap)
         self.time_s += CONTROL_DT
 
     # ---- a step -------------------------------------------------------------------------
@@ -198,28 +221,30 @@ class Runner:
     def run_step(
         self, t: int, actions: tuple[PlanAction, ...], on_tick: Tick
     ) -> tuple[StepReport, list[Failure]]:
-        skills, allowed = {}, {hand: set() for hand in HANDS}
+        skills, allowed = {}, {hand: set() for hand in self.hands_order}
         names = [o.name for o in self.task.scene.objects]
         for action in actions:
             for hand in action.hands if action.action in JOINT else action.hands[:1]:
                 skills[hand] = skill_for(self.hands, action, hand)
-                allowed[hand] |= {10 + names.index(o) for o in objects_of(action)}
-        for hand in HANDS:
+                allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
+        for hand in self.hands_order:
             if hand not in skills:
                 used = frozenset(o for a in actions for o in objects_of(a))
                 skills[hand] = idle(self.hands, hand, self.rest[hand], used)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:
-                allowed[hand].add(10 + names.index(hold.obj))
-        allowed_codes = {k + 1: np.array(sorted(allowed[hand])) for k, hand in enumerate(HANDS)}
-        motions: dict[str, _Motion | None] = {hand: None for hand in HANDS}
-        done = {hand: False for hand in HANDS}
+                allowed[hand].add(OBJECT_CODE + names.index(hold.obj))
+        allowed_codes = {
+            k + 1: np.array(sorted(allowed[hand])) for k, hand in enumerate(self.hands_order)
+        }
+        motions: dict[str, _Motion | None] = {hand: None for hand in self.hands_order}
+        done = {hand: False for hand in self.hands_order}
         contacts = {"arm_arm": 0, "arm_object": 0}
         failures: list[Failure] = []
         start = self.time_s
         while not all(done.values()):
-            for hand in HANDS:
+            for hand in self.hands_order:
                 while not done[hand] and self._finished(hand, motions[hand], t, failures):
                     try:
                         spec = next(skills[hand])
@@ -331,8 +356,8 @@ class Runner:
     def settle(self, seconds: float, on_tick: Tick) -> None:
         contacts = {"arm_arm": 0, "arm_object": 0}
         for _ in range(round(seconds / CONTROL_DT)):
-            nothing = np.array([], dtype=int)
-            self._tick(dict(self.hands.reference), contacts, {1: nothing, 2: nothing})
+            nothing = {k + 1: np.array([], dtype=int) for k in range(len(self.hands_order))}
+            self._tick(dict(self.hands.reference), contacts, nothing)
             on_tick(self.time_s)
 
     def holders(self) -> dict[str, set[str]]:
@@ -383,7 +408,7 @@ def _unplanned(pairs: np.ndarray, allowed: dict[int, np.ndarray]) -> bool:
     """Whether an arm touches an object its hand's action does not name."""
     for arm, other in ((pairs[:, 0], pairs[:, 1]), (pairs[:, 1], pairs[:, 0])):
         for code, names in allowed.items():
-            touching = other[(arm == code) & (other >= 10)]
+            touching = other[(arm == code) & (other >= OBJECT_CODE)]
             if touching.size and not np.isin(touching, names).all():
                 return True
     return False
@@ -414,7 +439,9 @@ def simulate(
         from llmmap.simulate.render import Recorder
 
         size = (render.width, render.height)
-        recorder = Recorder(runner.world.model, runner.world.data, size, render.fps)
+        recorder = Recorder(
+            runner.world.model, runner.world.data, size, render.fps, task.scene.table
+        )
     tick = recorder.on_tick if recorder else (lambda _s: None)
     try:
         report = _run(runner, task, plan, tick, recorder, progress)

@@ -23,7 +23,7 @@ from llmmap.plan.model import PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, HANDS, STORE_BOX_SIZE, WALL, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -133,10 +133,16 @@ class Hands:
     world: World
     scene: Scene
     reference: dict[str, Pose]  # where the IK is taking each hand
-    holds: dict[str, Hold | None] = field(default_factory=lambda: {h: None for h in HANDS})
-    opening: dict[str, float] = field(default_factory=lambda: {h: FINGER_OPEN for h in HANDS})
-    touching: dict[str, set[str]] = field(default_factory=lambda: {h: set() for h in HANDS})
+    holds: dict[str, Hold | None] = field(default_factory=dict)
+    opening: dict[str, float] = field(default_factory=dict)
+    touching: dict[str, set[str]] = field(default_factory=dict)
     wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
+
+    def __post_init__(self) -> None:
+        for hand in self.world.hands:
+            self.holds.setdefault(hand, None)
+            self.opening.setdefault(hand, FINGER_OPEN)
+            self.touching.setdefault(hand, set())
 
     # ---- where things are -------------------------------------------------------------
 
@@ -628,14 +634,16 @@ def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
     yield from hands.carry(hand, start)
 
 
-def co_hold(hands: Hands, hand: str, name: str) -> Skill:
-    """One hand's half of a joint grasp: pressed against the wall on its own side (left: +y).
+def co_hold(hands: Hands, hand: str, partner: str, name: str) -> Skill:
+    """One hand's half of a joint grasp: pressed against the wall on its own side (the hand
+    mounted further left, at larger y, takes the +y wall).
 
     The fingers point down beside the wall, closed, and the hand's narrow side faces the
     object, so the two hands stay a hand's depth apart; the welds then hold the squeeze."""
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
-    side = 1.0 if hand == "left" else -1.0
+    mine, theirs = arm_base(hands.scene, hand)[1], arm_base(hands.scene, partner)[1]
+    side = 1.0 if mine > theirs else -1.0
     outside = np.array([0.0, side * (shape.radius + CO_HOLD_GAP), 0.0])
     at = obj.position + outside + [0, 0, shape.height / 2 + FINGER_REACH]
     # The fingers close along x: the hand lies along the wall.
@@ -683,7 +691,7 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
 
 # ---- which motion an action is ------------------------------------------------------------
 
-# Argument positions of the object (and of the second object or point) of each skill.
+# How many arguments each skill takes (the joint skills: with their two hands first).
 SKILL_ARGS = {
     "grasp": 4,
     "move_to": 6,
@@ -693,10 +701,24 @@ SKILL_ARGS = {
     "move_above": 6,
     "place": 4,
     "place_in": 4,
-    "co_hold": 3,
-    "co_move_to": 5,
+    "co_hold": 5,
+    "co_move_to": 7,
 }
 JOINT = ("co_hold", "co_move_to")
+# Plans for the domain before hands were objects name no hands in a joint skill.
+HANDLESS_JOINT_ARGS = {"co_hold": 3, "co_move_to": 5}
+
+
+def joint_args(action: PlanAction) -> tuple[str, ...]:
+    """A joint skill's arguments after its two hands: (object, point, area, ...)."""
+    if len(action.args) == HANDLESS_JOINT_ARGS[action.action]:
+        return action.args
+    return action.args[2:]
+
+
+def arguments_fit(action: PlanAction) -> bool:
+    n = len(action.args)
+    return n == SKILL_ARGS[action.action] or n == HANDLESS_JOINT_ARGS.get(action.action)
 
 
 def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
@@ -719,9 +741,10 @@ def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
         case "place_in":
             return place_in(hands, hand, a[1], a[2])
         case "co_hold":
-            return co_hold(hands, hand, a[0])
+            partner = next(h for h in action.hands if h != hand)
+            return co_hold(hands, hand, partner, joint_args(action)[0])
         case "co_move_to":
-            return co_move_to(hands, hand, a[0], a[3])
+            return co_move_to(hands, hand, joint_args(action)[0], joint_args(action)[3])
     raise InputError(f"the plan has an action {action.action!r} that the domain lacks")
 
 
@@ -729,7 +752,7 @@ def objects_of(action: PlanAction) -> tuple[str, ...]:
     """The objects an action may touch: contact with anything else is unplanned."""
     a = action.args
     if action.action in JOINT:
-        return (a[0],)
+        return (joint_args(action)[0],)
     if action.action in ("pour", "move_above", "place", "place_in"):
         return (a[1], a[2])
     return (a[1],)

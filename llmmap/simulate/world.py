@@ -1,4 +1,5 @@
-"""The MuJoCo world of a task: its table, points, objects and human, and two Franka Panda arms.
+"""The MuJoCo world of a task: its table, points, objects and human, and a Franka Panda arm per
+hand of the scene's robot cell, at the hand's mount.
 
 Built with `mujoco.MjSpec` from the task's scene alone.  Sizes and masses of objects are
 set by their kind, since a scene gives positions, not shapes.  Every body origin of an object
@@ -24,7 +25,6 @@ from llmmap.errors import SimulatorMissing
 from llmmap.scene.model import PointKind, Scene, SceneObject
 from llmmap.simulate import PIP_SIM
 
-HANDS = ("left", "right")
 ARM_JOINTS = tuple(f"robot:panda0_joint{i}" for i in range(1, 8))
 FINGER_JOINTS = ("robot:panda0_finger_joint1", "robot:panda0_finger_joint2")
 EE_SITE = "end_effector"  # between the fingers, 4 cm above their tips
@@ -173,22 +173,36 @@ def arm_spec() -> mujoco.MjSpec:
     return spec
 
 
+def hand_names(scene: Scene) -> tuple[str, ...]:
+    """The hands of the scene's robot cell, in the cell's order (nicol: left, right)."""
+    return scene.robot_cell.hand_names
+
+
 def arm_base(scene: Scene, hand: str) -> np.ndarray:
-    """The arm stands behind its hand origin, on a stand a little below the table top."""
-    origin = scene.point(f"{hand}_origin").position
-    return np.array([origin.x + BASE_DX, origin.y, scene.table.height + BASE_DZ])
+    """The arm stands at its hand's mount, on a stand a little below the table top."""
+    mount = next(h.mount for h in scene.robot_cell.hands if h.name == hand)
+    return np.array([mount.x + BASE_DX, mount.y, scene.table.height + BASE_DZ])
+
+
+def outward(scene: Scene, hand: str) -> float:
+    """+1 for an arm left of the cell's middle (larger y), -1 right of it: the side its elbow
+    and its resting hand lean to, away from the arms on the other side.  An arm exactly in
+    the middle counts as left."""
+    ys = [h.mount.y for h in scene.robot_cell.hands]
+    middle = (max(ys) + min(ys)) / 2
+    return 1.0 if arm_base(scene, hand)[1] >= middle - 1e-9 else -1.0
 
 
 def add_arms(world: mujoco.MjSpec, scene: Scene) -> None:
     world.nuser_actuator = 5  # as the Panda assets declare, or attaching warns
     world.option.timestep, world.option.integrator = TIMESTEP, INTEGRATOR
-    for hand in HANDS:
+    for hand in hand_names(scene):
         frame = world.worldbody.add_frame(pos=arm_base(scene, hand))
         world.attach(arm_spec(), prefix=f"{hand}/", frame=frame)
 
 
 def arms_only_model(scene: Scene) -> mujoco.MjModel:
-    """The two arms alone, at the same bases: the kinematic model the IK solves on."""
+    """The arms alone, at the same bases: the kinematic model the IK solves on."""
     spec = mujoco.MjSpec()
     add_arms(spec, scene)
     return spec.compile()
@@ -201,6 +215,7 @@ class World:
     model: mujoco.MjModel
     data: mujoco.MjData
     shapes: dict[str, Shape]
+    hands: tuple[str, ...]  # the cell's hands, in its order; an arm's bodies are "HAND/..."
     beads: tuple[str, ...] = ()
     welds: dict[tuple[str, str], int] = field(default_factory=dict)  # (hand, object) -> eq id
 
@@ -334,8 +349,8 @@ def _add_table(world: mujoco.MjSpec, scene: Scene) -> None:
                 [sx * (hx - 0.04), sy * (hy - 0.04), -(t.height + TABLE_THICKNESS) / 2],
                 [0.5, 0.4, 0.3, 1],
             )
-    # The two black lines that bound the overlap area.
-    for y in (scene.lines.left_y, scene.lines.right_y):
+    # The black lines that cut the table into the cell's areas.
+    for y in (line.y for line in scene.robot_cell.lines):
         _marker(
             table,
             mujoco.mjtGeom.mjGEOM_BOX,
@@ -388,10 +403,12 @@ def _add_human(world: mujoco.MjSpec, scene: Scene) -> None:
     _marker(body, mujoco.mjtGeom.mjGEOM_SPHERE, [0.11, 0, 0], [0.1, 0, 1.45], [0.9, 0.75, 0.6, 1])
 
 
-def _add_welds(world: mujoco.MjSpec, objects: tuple[SceneObject, ...]) -> list[tuple[str, str]]:
+def _add_welds(
+    world: mujoco.MjSpec, hands: tuple[str, ...], objects: tuple[SceneObject, ...]
+) -> list[tuple[str, str]]:
     """One weld per hand and object, off until a grasp switches it on at contact."""
     pairs = []
-    for hand in HANDS:
+    for hand in hands:
         for obj in objects:
             eq = world.add_equality(
                 type=mujoco.mjtEq.mjEQ_WELD,
@@ -429,11 +446,13 @@ def build_world(scene: Scene) -> World:
         if obj.has_water:
             beads += _add_beads(spec, obj)
     add_arms(spec, scene)
-    pairs = _add_welds(spec, scene.objects)
+    pairs = _add_welds(spec, hand_names(scene), scene.objects)
     model = spec.compile()
     data = mujoco.MjData(model)
     welds = {
         pair: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp_{pair[0]}_{pair[1]}")
         for pair in pairs
     }
-    return World(model=model, data=data, shapes=shapes, beads=beads, welds=welds)
+    return World(
+        model=model, data=data, shapes=shapes, hands=hand_names(scene), beads=beads, welds=welds
+    )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from llmmap.plan.model import ParallelPlan, PlanAction
+from llmmap.scene.cells import shipped_cell
 from llmmap.scene.model import Human, PointKind, Position, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import hand_origins
 from llmmap.tasks.model import StackBlockTarget, Task
@@ -63,3 +64,75 @@ def carry_plan(to: str = "tray", hand: str = "right", block: str = "red_block") 
         (PlanAction(action="release", args=(hand, block, to, area), hands=hands),),
     )
     return ParallelPlan(makespan=3, steps=steps, order=((0, 1), (1, 2)))
+
+
+def three_arm_task() -> Task:
+    """The three-arm cell: a red block in the left area, a blue one in the right area, and a
+    tray in the right overlap area, which only the middle and right arms reach; a handover
+    point in the left overlap area, between the left and the middle arm."""
+    cell = shipped_cell("three-arm")
+    points = (
+        *hand_origins(cell.cell),
+        ScenePoint(
+            name="handover_left",
+            kind=PointKind.HANDOVER,
+            label="the handover point on the left",
+            position=Position(x=0.55, y=0.3, z=cell.table.height),
+        ),
+        ScenePoint(
+            name="tray",
+            kind=PointKind.TRAY,
+            label="the tray",
+            position=Position(x=0.7, y=-0.3, z=cell.table.height + 0.01),
+        ),
+    )
+    objects = (
+        SceneObject(name="red_block", kind="block", color="red", position=Position(x=0.55, y=0.7)),
+        SceneObject(
+            name="blue_block", kind="block", color="blue", position=Position(x=0.55, y=-0.7)
+        ),
+    )
+    scene = Scene(
+        table=cell.table,
+        objects=objects,
+        points=points,
+        human=Human(position=Position(x=1.25, y=-0.3)),
+        cell=cell.cell,
+    )
+    return Task(
+        family="stackblock-2",
+        seed=0,
+        variant="three arms",
+        scene=scene,
+        instruction="stack the blue block on the red block on the tray",
+        goal_pddl="(and (object_at_point red_block tray) (object_on blue_block red_block))",
+        target=StackBlockTarget(piles=(("red_block", "blue_block"),), tray="tray"),
+    )
+
+
+def three_arm_plan() -> ParallelPlan:
+    """Left takes the red block to the handover point, the middle arm takes it on to the tray,
+    and the right arm puts the blue block on it: every arm grasps, moves and lets go."""
+
+    def act(name: str, *args: str) -> PlanAction:
+        return PlanAction(action=name, args=args, hands=(args[0],))
+
+    red, blue = "red_block", "blue_block"
+    steps = (
+        (act("grasp", "left", red, "red_block_spot", "left_area"),
+         act("grasp", "right", blue, "blue_block_spot", "right_area")),
+        (act("move_to", "left", red, "red_block_spot", "left_area", "handover_left",
+             "left_overlap_area"),),
+        (act("release", "left", red, "handover_left", "left_overlap_area"),),
+        (act("grasp", "middle", red, "handover_left", "left_overlap_area"),),
+        (act("move_to", "middle", red, "handover_left", "left_overlap_area", "tray",
+             "right_overlap_area"),),
+        (act("release", "middle", red, "tray", "right_overlap_area"),),
+        (act("move_above", "right", blue, red, "blue_block_spot", "right_area",
+             "right_overlap_area"),),
+        (act("place", "right", blue, red, "right_overlap_area"),),
+    )
+    order = tuple((k, k + 1) for k in range(len(steps)))
+    return ParallelPlan(
+        hands=("left", "middle", "right"), makespan=len(steps), steps=steps, order=order
+    )
