@@ -161,6 +161,39 @@ class DualArmIK:
                 best = (q, angle_error)
         return None if best is None else best[0]
 
+    def reaches(self, hand: str, target: Pose, tolerance: float, angle_tolerance: float) -> bool:
+        """Whether the arm brings its hand to `target` within both tolerances, solved offline
+        from the ready pose, turned towards it, or from where the arm is."""
+        return self.reach_solution(hand, target, tolerance, angle_tolerance) is not None
+
+    def reach_solution(
+        self, hand: str, target: Pose, tolerance: float, angle_tolerance: float
+    ) -> np.ndarray | None:
+        turned = self.home[hand].copy()
+        turned[0] += self._azimuth_change(hand, target.position)
+        for seed in (self.home[hand], turned, self.arm_q(hand)):
+            solution = self.solve_from(hand, seed, target)
+            if solution is not None and solution[1] <= tolerance and solution[2] <= angle_tolerance:
+                return solution[0]
+        return None
+
+    def clearance(self, hand: str, q: np.ndarray) -> float:
+        """The least distance from the arm, at joints `q`, to the other arms where they are
+        now, measured between points along their links (elbow to fingers): what keeps them
+        apart, roughly."""
+        full = self.configuration.q.copy()
+        full[self.qpos_index[hand]] = q
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = full
+        mujoco.mj_kinematics(self.model, data)
+        points = {h: _link_points(self.model, data, h) for h in self.hands}
+        mine = points[hand]
+        others = [p for h, p in points.items() if h != hand]
+        if not others:
+            return math.inf
+        theirs = np.vstack(others)
+        return float(np.min(np.linalg.norm(mine[:, None, :] - theirs[None, :, :], axis=2)))
+
     def _azimuth_change(self, hand: str, at: np.ndarray) -> float:
         """How far the arm turns about its base from the ready pose's hand to `at`."""
         base = arm_base(self.scene, hand)
@@ -241,3 +274,15 @@ def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     mat = np.zeros(9)
     mujoco.mju_quat2Mat(mat, quat)
     return mat.reshape(3, 3)
+
+
+LINKS = tuple(f"panda0_link{i}" for i in range(3, 8))
+
+
+def _link_points(model: mujoco.MjModel, data: mujoco.MjData, hand: str) -> np.ndarray:
+    """The origins of an arm's links from the elbow on, the points between them, and the
+    fingers' middle."""
+    origins = [data.xpos[model.body(f"{hand}/{link}").id] for link in LINKS]
+    origins.append(data.site_xpos[model.site(f"{hand}/{EE_SITE}").id])
+    between = [(a + b) / 2 for a, b in zip(origins, origins[1:], strict=False)]
+    return np.array(origins + between)

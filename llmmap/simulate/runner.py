@@ -34,6 +34,7 @@ from llmmap.simulate.skills import (
     arguments_fit,
     idle,
     objects_of,
+    side_grasps,
     skill_for,
     top_down,
 )
@@ -126,10 +127,22 @@ class Runner:
         self.rest = self._rest_poses()
         self._start_arms()
         self.hands = Hands(
-            self.world, task.scene, dict(self.rest), wrist=lambda hand: self.ik.arm_q(hand)[-1]
+            self.world,
+            task.scene,
+            dict(self.rest),
+            wrist=lambda hand: self.ik.arm_q(hand)[-1],
+            reachable=lambda hand, pose: self.ik.reaches(
+                hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2
+            ),
+            clearance=self._clearance,
         )
+        self.side_grasps: frozenset[tuple[int, str]] = frozenset()  # (step, hand), from the plan
         self.owner = self._geom_owners()
         self.time_s = 0.0
+
+    def _clearance(self, hand: str, pose: Pose) -> float | None:
+        q = self.ik.reach_solution(hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2)
+        return None if q is None else self.ik.clearance(hand, q)
 
     def _rest_poses(self) -> dict[str, Pose]:
         """Each hand rests above its own side, behind the objects, out of the other's way."""
@@ -225,7 +238,7 @@ class Runner:
         names = [o.name for o in self.task.scene.objects]
         for action in actions:
             for hand in action.hands if action.action in JOINT else action.hands[:1]:
-                skills[hand] = skill_for(self.hands, action, hand)
+                skills[hand] = skill_for(self.hands, action, hand, (t, hand) in self.side_grasps)
                 allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
         for hand in self.hands_order:
             if hand not in skills:
@@ -458,6 +471,7 @@ def _run(
     runner: Runner, task: Task, plan: ParallelPlan, tick: Tick, recorder, progress
 ) -> SimReport:
     runner.settle(SETTLE_AT_START_S, tick)
+    runner.side_grasps = side_grasps(plan)
     steps, failures = [], []
     dropped: set[str] = set()
     for t, actions in enumerate(plan.steps):

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from llmmap.errors import InputError
-from llmmap.plan.model import PlanAction
+from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
@@ -80,6 +80,10 @@ FINGER_OPEN = 0.04  # per finger: 8 cm between them
 FINGER_SQUEEZE = 0.006  # closing this far past an object's faces
 CO_HOLD_GAP = 0.03  # the site's distance from the wall before a joint grasp presses in ...
 CO_HOLD_SQUEEZE = 0.012  # ... by this much
+# A cup held from the side: the fingertips this far past its axis, at this share of its
+# height, so that the level hand stays below the rim.
+SIDE_GRIP_PAST = 0.01
+SIDE_GRIP_HEIGHT = 0.45
 
 
 @dataclass(frozen=True)
@@ -124,6 +128,7 @@ class Hold:
     obj: str
     offset_pos: np.ndarray
     offset_rot: np.ndarray
+    side: bool = False  # held from the side, the hand level, rather than from above
 
 
 @dataclass
@@ -137,6 +142,10 @@ class Hands:
     opening: dict[str, float] = field(default_factory=dict)
     touching: dict[str, set[str]] = field(default_factory=dict)
     wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
+    # Whether the arm can bring its hand to a pose, solved offline (the IK's own check) ...
+    reachable: Callable[[str, Pose], bool] = lambda _hand, _pose: True
+    # ... and how far from the other arms it is there (None: it cannot get there).
+    clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
 
     def __post_init__(self) -> None:
         for hand in self.world.hands:
@@ -190,7 +199,7 @@ class Hands:
 
     # ---- grasping ---------------------------------------------------------------------
 
-    def weld(self, hand: str, name: str) -> None:
+    def weld(self, hand: str, name: str, side: bool = False) -> None:
         """Switch the hand's weld to the object on at their present relative pose."""
         m, d = self.world.model, self.world.data
         eq = self.world.welds[(hand, name)]
@@ -208,6 +217,7 @@ class Hands:
             name,
             site.rotation.T @ (obj.position - site.position),
             site.rotation.T @ obj.rotation,
+            side,
         )
 
     def unweld(self, hand: str) -> None:
@@ -247,6 +257,7 @@ class Hands:
         speed: float = SPEED_CARRY,
         turn: bool = True,
         into_round: bool = False,
+        rotation: np.ndarray | None = None,
     ) -> Skill:
         """Lift the held object clear, go over the goal and down to it, upright; turned
         about the vertical as its shape allows, so that the wrist stays clear of its limits."""
@@ -257,10 +268,18 @@ class Hands:
         first = upright
         spills = self.world.shapes[hold.obj].container  # a cup of water is carried upright
         alone = sum(h is not None and h.obj == hold.obj for h in self.holds.values()) == 1
+        # A level hand's own axis is horizontal: turning about it would tip the cup.
+        heading_free = spills and alone and not hold.side
         period = _turn_period(self.scene.object(hold.obj)) if turn else None
         if turn and into_round:  # any heading fits a round container: the wrist chooses
             period = math.pi / 4
-        if period is not None:
+        if turn and hold.side:  # the level hand keeps pointing away from its base
+            base = arm_base(self.scene, hand)[:2]
+            turn_by = _wrapped(_azimuth(bottom[:2] - base) - _azimuth(now.position[:2] - base))
+            upright = rotation_about(np.array([0.0, 0.0, 1.0]), turn_by) @ upright
+        elif rotation is not None:  # the object's heading at the goal is given
+            upright = rotation
+        elif period is not None:
             held_now = self.reference_object(hand)
             target_yaw = self.yaw_near(hand, bottom, 0.0, period, held_now)
             upright = rotation_about(np.array([0.0, 0.0, 1.0]), target_yaw) @ upright
@@ -269,17 +288,17 @@ class Hands:
         clear += TRAVEL_CLEARANCE
         if np.linalg.norm(now.position[:2] - bottom[:2]) < 0.02:  # already over it
             clear = bottom[2]
-        for position, rotation in (
+        for position, heading in (
             (np.array([now.position[0], now.position[1], clear]), first),
             (np.array([bottom[0], bottom[1], clear]), upright),
             (bottom, upright),
         ):
             if (
                 np.linalg.norm(position - self.reference_object(hand)) > 1e-3
-                or rotation is not first
+                or heading is not first
             ):
-                pose = self.hand_for_object(hand, Pose(position, rotation))
-                yield self.move(hand, pose, speed, spills, heading_free=spills and alone)
+                pose = self.hand_for_object(hand, Pose(position, heading))
+                yield self.move(hand, pose, speed, spills, heading_free=heading_free)
 
     def travel(self, hand: str, pose: Pose, going_to: str) -> Skill:
         """An empty hand's way to `pose` over the table: straight, or, where the fingers would
@@ -431,7 +450,15 @@ def _finger_clearance(hands: Hands, name: str, at: np.ndarray, yaw: float) -> fl
 # ---- the skills ---------------------------------------------------------------------------
 
 
-def grasp(hands: Hands, hand: str, name: str) -> Skill:
+def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
+    """Take the object from above; with `side`, a cup from its side, the hand level, if the
+    arm reaches that (the other hand is going to pour into it: from above, this hand would be
+    over its mouth)."""
+    if side and hands.world.shapes[name].container:
+        approach = _side_grasp(hands, hand, name)
+        if approach is not None:
+            yield from _grasp_from_side(hands, hand, name, *approach)
+            return
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
@@ -448,6 +475,38 @@ def grasp(hands: Hands, hand: str, name: str) -> Skill:
     yield Grip(hands.opening[hand])
     hands.weld(hand, name)
     yield hands.move(hand, Pose(at + [0, 0, LIFT_AFTER], rotation), SPEED_FINE)
+
+
+def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
+    """The level hand's grasp pose and the pose APPROACH behind it, pointing away from the
+    arm's base through the cup's axis, the fingers across it at its middle; None when the arm
+    reaches either pose with neither of the hand's two turns about its axis."""
+    obj = hands.object_pose(name)
+    shape = hands.world.shapes[name]
+    radial = obj.position[:2] - arm_base(hands.scene, hand)[:2]
+    d = np.array([*(radial / (np.linalg.norm(radial) or 1.0)), 0.0])
+    middle = obj.position + [0, 0, shape.height * SIDE_GRIP_HEIGHT]
+    at = middle - d * (FINGER_REACH - SIDE_GRIP_PAST)
+    for sign in (1.0, -1.0):
+        closing = sign * np.cross([0.0, 0.0, 1.0], d)
+        rotation = np.column_stack([np.cross(closing, d), closing, d])
+        grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
+        if hands.reachable(hand, grip) and hands.reachable(hand, behind):
+            return grip, behind
+    return None
+
+
+def _grasp_from_side(hands: Hands, hand: str, name: str, grip: Pose, behind: Pose) -> Skill:
+    shape = hands.world.shapes[name]
+    yield Grip(FINGER_OPEN, 0.0)
+    hands.opening[hand] = FINGER_OPEN
+    yield from hands.travel(hand, behind, name)
+    yield hands.move(hand, grip, SPEED_FINE)
+    hands.touching[hand].add(name)
+    hands.opening[hand] = max(shape.radius - FINGER_SQUEEZE, 0.0)
+    yield Grip(hands.opening[hand])
+    hands.weld(hand, name, side=True)
+    yield hands.move(hand, Pose(grip.position + [0, 0, LIFT_AFTER], grip.rotation), SPEED_FINE)
 
 
 def _beside_base(hands: Hands, hand: str, at: np.ndarray) -> bool:
@@ -538,10 +597,14 @@ def place_in(hands: Hands, hand: str, name: str, container: str) -> Skill:
 def _let_go(hands: Hands, hand: str, name: str, bottom: np.ndarray) -> Skill:
     upright = _upright(hands.object_pose(name).rotation)
     yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, upright)), SPEED_FINE)
+    side = hands.holds[hand] is not None and hands.holds[hand].side
     hands.unweld(hand)
     hands.opening[hand] = FINGER_OPEN
     yield Grip(FINGER_OPEN)
     ref = hands.reference[hand]
+    if side:  # a level hand backs off the cup before it rises
+        ref = Pose(ref.position - ref.rotation[:, 2] * APPROACH, ref.rotation)
+        yield hands.move(hand, ref, SPEED_FINE)
     yield hands.move(hand, Pose(ref.position + [0, 0, LIFT_AFTER], ref.rotation), SPEED_FINE)
     hands.touching[hand].discard(name)
 
@@ -580,43 +643,89 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield hands.move(hand, Pose(ref.position + [0, 0, APPROACH], rotation), SPEED_FINE)
 
 
-def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
-    """Hold the cup beside and above the other, tip it over it, wait, tip it back.
+@dataclass(frozen=True)
+class PourWay:
+    """How a cup is poured over another: `u` (horizontal) points from the target's middle to
+    where the pouring cup waits, which tips about z x u, its mouth going towards -u."""
 
-    The cup tips about the axis the fingers close along, which the wrist turns about most
-    easily, with its mouth away from the arm's base: the cup waits on the base's side."""
-    cup = hands.object_pose(name)
-    start = cup.position.copy()
-    other = hands.world.pose(target)[0]
+    u: np.ndarray
+    upright: np.ndarray  # the pouring cup's rotation, upright, as the hand holds it then
+    above: np.ndarray  # the pouring cup's bottom before it tips
+    pivot: np.ndarray  # the lip it tips over
+    drop: float  # how far the pivot goes down while it tips
+
+    def tipped(self, angle: float) -> Pose:
+        """The pouring cup's pose tipped by `angle`."""
+        turn = rotation_about(np.cross(self.u, [0.0, 0.0, 1.0]), angle)
+        fall = [0, 0, self.drop * min(angle / POUR_TILT, 1.0)]
+        bottom = self.pivot + turn @ (self.above - self.pivot) - fall
+        return Pose(bottom, turn @ self.upright)
+
+
+def _pour_way(hands: Hands, hand: str, name: str, target: str, u: np.ndarray, sign: float):
+    """The pour with the cup waiting towards `u` of the target, the hand's closing axis along
+    `sign` (z x u): the tipping axis, which the wrist turns about most easily."""
     shape = hands.world.shapes[name]
-    over = other + [0, 0, hands.top(target) - other[2] + POUR_ABOVE + 0.05]
-    yield from hands.carry(hand, over)  # turned there as suits the wrist, then no more
-    closing = hands.reference[hand].rotation[:, 1]
-    axis = np.array([closing[0], closing[1], 0.0])
-    axis /= np.linalg.norm(axis) or 1.0
-    u = np.cross([0.0, 0.0, 1.0], axis)  # horizontal, across the tipping axis
-    if np.dot(u, arm_base(hands.scene, hand)[:2].tolist() + [0.0] - other) < 0:
-        u = -u
+    other = hands.world.pose(target)[0]
+    closing = sign * np.cross([0.0, 0.0, 1.0], u)
+    hand_rotation = top_down(math.atan2(-closing[0], closing[1]))
+    upright = _upright(hand_rotation @ hands.holds[hand].offset_rot)
     # The lip the water runs over comes just short of the target's middle: the beads leave
-    # it moving on away from the base, across the rest of the target's mouth.
+    # it moving on across the rest of the target's mouth.
     above = other + u * (shape.radius + POUR_LIP_SHORT)
     above[2] = hands.top(target) + POUR_ABOVE
-    yield from hands.carry(hand, above, turn=False)
-    cup = hands.object_pose(name)
-    upright = _upright(cup.rotation)
     pivot = above + np.array([0, 0, shape.height]) - u * shape.radius
-    drop = pivot[2] - hands.top(target) - POUR_LIP
-    # Positive turns about `axis` = z x u carry the cup's mouth (its +z) towards -u.  Tipped
-    # quickly to where the beads reach the lip, then slowly, so they run out rather than
-    # being flung past the target; the lip goes down to just over the target's rim.
+    return PourWay(u, upright, above, pivot, pivot[2] - hands.top(target) - POUR_LIP)
+
+
+POUR_DIRECTIONS = 12  # waiting sides of the target tried, every 30 degrees
+POUR_CHECK_ANGLES = (0.0, math.radians(50), POUR_TILT, math.radians(125))
+
+
+def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
+    """The side to pour from: of the sides around the target whose tipped poses the arm
+    reaches, the one that keeps the arm farthest from the other arms (e.g. the one holding
+    the target); the side facing the arm's base when it reaches none."""
+    other = hands.world.pose(target)[0]
+    facing = arm_base(hands.scene, hand)[:2] - other[:2]
+    toward = _azimuth(facing)
+    best, best_clearance = None, -math.inf
+    for k in range(POUR_DIRECTIONS):
+        angle = toward + 2 * math.pi * k / POUR_DIRECTIONS
+        u = np.array([math.cos(angle), math.sin(angle), 0.0])
+        for sign in (1.0, -1.0):
+            way = _pour_way(hands, hand, name, target, u, sign)
+            deepest = hands.clearance(hand, hands.hand_for_object(hand, way.tipped(POUR_TILT)))
+            if deepest is None or deepest <= best_clearance:
+                continue
+            poses = [hands.hand_for_object(hand, way.tipped(a)) for a in POUR_CHECK_ANGLES]
+            clearances = [hands.clearance(hand, pose) for pose in poses]
+            if any(c is None for c in clearances):
+                continue
+            if min(clearances) > best_clearance:
+                best, best_clearance = way, min(clearances)
+    if best is None:
+        u = np.array([*facing, 0.0]) / (np.linalg.norm(facing) or 1.0)
+        best = _pour_way(hands, hand, name, target, u, 1.0)
+    return best
+
+
+def pour(hands: Hands, hand: str, name: str, target: str) -> Skill:
+    """Hold the cup beside and above the other, tip it over it, wait, tip it back."""
+    start = hands.object_pose(name).position.copy()
+    way = choose_pour(hands, hand, name, target)
+    other = hands.world.pose(target)[0]
+    over = other + [0, 0, hands.top(target) - other[2] + POUR_ABOVE + 0.05]
+    over[:2] = way.above[:2]
+    yield from hands.carry(hand, over, rotation=way.upright)
+    yield from hands.carry(hand, way.above, turn=False)
+    # Tipped quickly to where the beads reach the lip, then slowly, so they run out rather
+    # than being flung past the target; the lip goes down to just over the target's rim.
     # A straight move of the hand would cut the chord of the cup's arc about the lip: the arc
     # is followed in turns of at most POUR_ARC_STEP, down and back up.
-    axis = np.cross(u, [0.0, 0.0, 1.0])
 
     def tipped_by(angle: float) -> Pose:
-        tipped = rotation_about(axis, angle)
-        bottom = pivot + tipped @ (above - pivot) - [0, 0, drop * min(angle / POUR_TILT, 1.0)]
-        return hands.hand_for_object(hand, Pose(bottom, tipped @ upright))
+        return hands.hand_for_object(hand, way.tipped(angle))
 
     previous = 0.0
     for stage_angle, seconds in POUR_STAGES:
@@ -705,6 +814,7 @@ SKILL_ARGS = {
     "co_move_to": 7,
 }
 JOINT = ("co_hold", "co_move_to")
+LET_GO = ("release", "place", "place_in", "pour")
 # Plans for the domain before hands were objects name no hands in a joint skill.
 HANDLESS_JOINT_ARGS = {"co_hold": 3, "co_move_to": 5}
 
@@ -721,11 +831,12 @@ def arguments_fit(action: PlanAction) -> bool:
     return n == SKILL_ARGS[action.action] or n == HANDLESS_JOINT_ARGS.get(action.action)
 
 
-def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
+def skill_for(hands: Hands, action: PlanAction, hand: str, side: bool = False) -> Skill:
+    """The motion of `hand` for its part of the action; `side`: a grasp from the side."""
     a = action.args
     match action.action:
         case "grasp":
-            return grasp(hands, hand, a[1])
+            return grasp(hands, hand, a[1], side)
         case "move_to":
             return move_to(hands, hand, a[1], a[4])
         case "release":
@@ -756,3 +867,21 @@ def objects_of(action: PlanAction) -> tuple[str, ...]:
     if action.action in ("pour", "move_above", "place", "place_in"):
         return (a[1], a[2])
     return (a[1],)
+
+
+def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The grasps (step, hand) of a cup that another hand pours into before this hand lets it
+    go: held from above, the hand would be over the cup's mouth."""
+    found = set()
+    for t, step in enumerate(plan.steps):
+        for action in step:
+            if action.action != "grasp":
+                continue
+            hand, cup = action.hands[0], action.args[1]
+            for later in plan.steps[t + 1 :]:
+                if any(a.action == "pour" and a.args[2] == cup for a in later):
+                    found.add((t, hand))
+                    break
+                if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
+                    break  # this hand lets it go first
+    return frozenset(found)
