@@ -619,7 +619,12 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
         return
     d = np.array([*(direction / length), 0.0])
     shape = hands.world.shapes[name]
-    standoff, contact = shape.radius + PUSH_STANDOFF, shape.radius
+    # The fingers open across the push: a round thing pushed at one point slides off aside,
+    # between two it stays centred (the fingers' inner faces touch its wall this far behind
+    # its middle).
+    opening = min(FINGER_OPEN, shape.radius * 0.6)
+    standoff = shape.radius + PUSH_STANDOFF
+    contact = math.sqrt(shape.radius**2 - opening**2)
     z = hands.scene.table.height + PUSH_HEIGHT
     behind = np.array([start[0], start[1], z]) - d * standoff
     near = np.linalg.norm(behind[:2] - arm_base(hands.scene, hand)[:2]) < NEAR_BASE
@@ -627,11 +632,12 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
         standoff = shape.radius - WALL_INSIDE_STANDOFF
         contact = shape.radius - WALL - FINGER_DEPTH / 2
         z = hands.scene.table.height + FLOOR + PUSH_INSIDE_HEIGHT
+        opening = 0.0
     # The fingers side by side across the push.
     rotation = top_down(hands.yaw_near(hand, start, math.atan2(d[1], d[0])))
     behind = np.array([start[0], start[1], z]) - d * standoff
-    yield Grip(0.0, 0.0)
-    hands.opening[hand] = 0.0
+    yield Grip(opening, 0.0)
+    hands.opening[hand] = opening
     yield from hands.travel(hand, Pose(behind + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
