@@ -686,19 +686,26 @@ def _pour_way(hands: Hands, hand: str, name: str, target: str, u: np.ndarray, si
 
 POUR_DIRECTIONS = 12  # waiting sides of the target tried, every 30 degrees
 POUR_CHECK_ANGLES = (0.0, math.radians(50), POUR_TILT, math.radians(125))
+# m between points along the arms' links (elbow to fingers) that keeps their bodies apart:
+# the links are up to 0.13 m thick.
+POUR_CLEAR = 0.2
 
 
 def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
     """The side to pour from: of the sides around the target whose tipped poses the arm
-    reaches, the one that keeps the arm farthest from the other arms (e.g. the one holding
-    the target); the side facing the arm's base when it reaches none."""
+    reaches, the nearest to the one facing the arm's base that keeps the arm POUR_CLEAR from
+    the other arms (e.g. the one holding the target); failing that, the one that keeps it
+    farthest from them; the side facing the base when it reaches none."""
     other = hands.world.pose(target)[0]
     facing = arm_base(hands.scene, hand)[:2] - other[:2]
     toward = _azimuth(facing)
+    offsets = sorted(
+        (2 * math.pi * k / POUR_DIRECTIONS for k in range(POUR_DIRECTIONS)),
+        key=lambda a: abs(_wrapped(a)),
+    )
     best, best_clearance = None, -math.inf
-    for k in range(POUR_DIRECTIONS):
-        angle = toward + 2 * math.pi * k / POUR_DIRECTIONS
-        u = np.array([math.cos(angle), math.sin(angle), 0.0])
+    for offset in offsets:
+        u = np.array([math.cos(toward + offset), math.sin(toward + offset), 0.0])
         for sign in (1.0, -1.0):
             way = _pour_way(hands, hand, name, target, u, sign)
             deepest = hands.clearance(hand, hands.hand_for_object(hand, way.tipped(POUR_TILT)))
@@ -708,6 +715,8 @@ def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
             clearances = [hands.clearance(hand, pose) for pose in poses]
             if any(c is None for c in clearances):
                 continue
+            if min(clearances) >= POUR_CLEAR:
+                return way
             if min(clearances) > best_clearance:
                 best, best_clearance = way, min(clearances)
     if best is None:
