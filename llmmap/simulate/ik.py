@@ -45,6 +45,12 @@ ORIENTATION_COST = 0.15  # metres matter more than a few degrees of wrist ...
 PRECISE_ORIENTATION_COST = 0.5  # ... except where the orientation is the point (pouring)
 POSTURE_COST = 1e-2  # keeps the redundant elbow near the ready pose
 SOLVER = "daqp"
+# The arms keep this far apart (m) in the IK, watched from this distance on; the base links
+# (the parts that do not move sideways) are left out.
+ARMS_AVOID_EACH_OTHER = True
+ARM_GAP = 0.02
+ARM_DETECT = 0.12
+BASE_LINKS = ("panda0_link0", "panda0_link1", "panda0_link2")
 OFFLINE_TICKS = 200  # iterations of a solve from the ready pose ...
 OFFLINE_DT = 0.05  # ... each this long: speed limits allow a big move in 10 s
 DAMPING = 1e-3
@@ -90,6 +96,8 @@ class DualArmIK:
             for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
+        if ARMS_AVOID_EACH_OTHER and len(self.hands) > 1:
+            self.limits.append(self._arms_apart())
         self._joint_ids = {
             hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
             for hand in self.hands
@@ -103,6 +111,28 @@ class DualArmIK:
             q[self.qpos_index[hand]] = self.home[hand]
         self.configuration.update(q)
         self.posture.set_target(q)
+
+    def _arms_apart(self) -> mink.CollisionAvoidanceLimit:
+        """Neighbouring arms keep ARM_GAP between their bodies, from the elbow on: the QP
+        slows a joint motion that would bring them closer."""
+        m = self.model
+
+        def geoms(hand: str) -> list[int]:
+            return [
+                g
+                for g in range(m.ngeom)
+                if (m.geom_contype[g] or m.geom_conaffinity[g])
+                and m.body(m.geom_bodyid[g]).name.startswith(f"{hand}/")
+                and m.body(m.geom_bodyid[g]).name.split("/")[1] not in BASE_LINKS
+            ]
+
+        pairs = [(geoms(a), geoms(b)) for a, b in zip(self.hands, self.hands[1:], strict=False)]
+        return mink.CollisionAvoidanceLimit(
+            m,
+            pairs,
+            minimum_distance_from_collisions=ARM_GAP,
+            collision_detection_distance=ARM_DETECT,
+        )
 
     def arm_q(self, hand: str) -> np.ndarray:
         return self.configuration.q[self.qpos_index[hand]].copy()

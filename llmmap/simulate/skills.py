@@ -71,7 +71,7 @@ POUR_STAGES = (
     (math.radians(125), 1.0),
 )
 POUR_ARC_STEP = math.radians(10)
-POUR_HOLD_S = 1.5  # tipped, while the beads run out
+POUR_HOLD_S = 3.0  # tipped, while the beads run out
 POUR_BACK_S = 1.5  # tipping back
 POUR_LIP_SHORT = 0.015  # the lip this far short of the target's middle, on the base's side
 POUR_ABOVE = 0.02  # the pouring cup's bottom above the target's rim, before tipping
