@@ -55,7 +55,9 @@ def _finish(
     task: Task, plan: ParallelPlan, start: float, parallel: ParallelMode, **fields
 ) -> PlanningRun:
     total = time.perf_counter() - start
-    plan = plan.model_copy(update={"stats": plan.stats.model_copy(update={"total_s": total})})
+    stats = plan.stats.model_copy(update={"total_s": total})
+    # The plan's hands are the cell's, in cell order, whichever planner (or model) wrote it.
+    plan = plan.model_copy(update={"stats": stats, "hands": task.scene.robot_cell.hand_names})
     return PlanningRun(
         family=task.family,
         seed=task.seed,

@@ -8,9 +8,6 @@ from importlib.resources import files
 from llmmap.pddl.model import Domain
 from llmmap.pddl.parser import parse_domain
 
-HANDS = ("left", "right")
-AREAS = ("left_area", "overlap_area", "right_area")
-
 
 def domain_text() -> str:
     """Return the PDDL text of the bimanual domain exactly as shipped."""

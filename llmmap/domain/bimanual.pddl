@@ -1,22 +1,22 @@
-; Bimanual robot domain of LLM+MAP (Chu et al.), Tables I and II.
+; Bimanual robot domain of LLM+MAP (Chu et al.), Tables I and II, for any number of hands.
 ;
-; Two hands, LEFT and RIGHT, work on a table cut into three areas: each hand
-; reaches its own side and the overlap in the middle (arm_access).  Every
-; graspable or bulky object is, at any moment, at exactly one point (lying
-; there or held there by a hand), held above another object, or resting on or
-; in another object.  Knowing that point lets every skill delete the old
-; location without quantified effects, so the domain stays plain STRIPS with
-; typing and any PDDL planner accepts it.
+; The hands are objects of the problem, as many as the robot cell has (the paper's NICOL
+; robot: left and right); the table is cut into areas, and each hand reaches some of them
+; (arm_access).  Every graspable or bulky object is, at any moment, at exactly one point
+; (lying there or held there by a hand), held above another object, or resting on or in
+; another object.  Knowing that point lets every skill delete the old location without
+; quantified effects, so the domain stays plain STRIPS with typing and any PDDL planner
+; accepts it.
 ;
-; Skills that name a hand (?h) occupy that hand for one step; the joint skills
-; co_hold and co_move_to name both hands through the constants and occupy both.
-; Parameters beyond the paper's (points and areas) are the "verification
-; parameters" of Table II: they let a precondition check where things are.
+; Skills that name a hand (?h) occupy that hand for one step; the joint skills co_hold and
+; co_move_to name two hands first (?h1 ?h2), a pair the problem lists as partners (once per
+; unordered pair of distinct hands), and occupy both; both must reach the object's area.
+; Parameters beyond the paper's (points and areas) are the "verification parameters" of
+; Table II: they let a precondition check where things are.
 
 (define (domain bimanual)
   (:requirements :strips :typing)
   (:types hand area point object)
-  (:constants left right - hand)
 
   (:predicates
     ; Table I, properties
@@ -29,6 +29,7 @@
     ; Table I, relationships
     (arm_at ?h - hand ?a - area)      ; the area in front of which the arm is mounted
     (arm_access ?h - hand ?a - area)  ; the hand reaches this area
+    (partners ?h1 - hand ?h2 - hand)  ; two distinct hands that may do a joint skill together
     (lifting ?o - object ?h - hand)   ; the hand holds the object up
     (object_at_area ?o - object ?a - area)
     (object_at_point ?o - object ?p - point)
@@ -102,20 +103,23 @@
     :effect (and (not (lifting ?o1 ?h)) (available ?h) (not (above ?o1 ?o2))
                  (on ?o1 ?o2) (is_free ?o2) (not (is_graspable ?o1))))
 
+  ; The joint skills name their two hands first; partners lists each unordered pair once.
   (:action co_hold
-    :parameters (?o - object ?p - point ?a - area)
-    :precondition (and (control left) (control right) (available left) (available right)
+    :parameters (?h1 - hand ?h2 - hand ?o - object ?p - point ?a - area)
+    :precondition (and (partners ?h1 ?h2) (control ?h1) (control ?h2)
+                       (available ?h1) (available ?h2)
                        (is_bulky ?o) (is_free ?o) (object_at_point ?o ?p) (point_at ?p ?a)
-                       (object_at_area ?o ?a) (arm_access left ?a) (arm_access right ?a))
-    :effect (and (lifting ?o left) (lifting ?o right) (not (available left))
-                 (not (available right)) (not (is_free ?o))))
+                       (object_at_area ?o ?a) (arm_access ?h1 ?a) (arm_access ?h2 ?a))
+    :effect (and (lifting ?o ?h1) (lifting ?o ?h2) (not (available ?h1))
+                 (not (available ?h2)) (not (is_free ?o))))
 
   (:action co_move_to
-    :parameters (?o - object ?from - point ?froma - area ?to - point ?toa - area)
-    :precondition (and (lifting ?o left) (lifting ?o right)
+    :parameters (?h1 - hand ?h2 - hand ?o - object
+                 ?from - point ?froma - area ?to - point ?toa - area)
+    :precondition (and (partners ?h1 ?h2) (lifting ?o ?h1) (lifting ?o ?h2)
                        (object_at_point ?o ?from) (point_at ?from ?froma) (object_at_area ?o ?froma)
                        (is_accessible ?to) (point_at ?to ?toa)
-                       (arm_access left ?toa) (arm_access right ?toa))
+                       (arm_access ?h1 ?toa) (arm_access ?h2 ?toa))
     :effect (and (not (object_at_point ?o ?from)) (not (object_at_area ?o ?froma))
                  (object_at_point ?o ?to) (object_at_area ?o ?toa)))
 )

@@ -3,7 +3,7 @@
 The rules, each checked at every step:
 1. every action names a skill of the domain with arguments of the right types;
 2. the hands an action claims are the hands it really occupies;
-3. a hand does at most one action per step, and a joint skill occupies both hands;
+3. a hand does at most one action per step, and a joint skill occupies the two hands it names;
 4. every precondition holds at the start of the step;
 5. two actions of one step do not interfere: neither deletes what the other needs or adds;
 6. after the last step the true goal holds;
@@ -37,7 +37,7 @@ class Failure(Frozen):
     def __str__(self) -> str:
         where = [] if self.step is None else [f"step {self.step + 1}"]
         if self.hand:
-            where.append(f"{self.hand} hand")
+            where.append(f"{self.hand} {'hands' if ' and ' in self.hand else 'hand'}")
         if self.action:
             where.append(self.action)
         head = ", ".join(where)
@@ -108,7 +108,7 @@ def execute(
                 g = instantiate(domain, objects, schema, tuple(act.args))
             except PddlError as e:
                 return _fail(t, count, state, rule="skill", step=t, action=label, reason=str(e))
-            if tuple(sorted(act.hands)) != g.hands:
+            if sorted(act.hands) != sorted(g.hands):
                 return _fail(
                     t,
                     count,
@@ -202,4 +202,5 @@ def execute_problem(
 
 
 def _hand(action: GroundAction) -> str | None:
-    return action.hands[0] if len(action.hands) == 1 else ("both" if action.hands else None)
+    """The hand an action's failure is about: its one hand, or a joint skill's two."""
+    return " and ".join(action.hands) or None

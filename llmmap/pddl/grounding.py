@@ -120,9 +120,15 @@ def _ground(
     pre = frozenset(a.substitute(binding) for a in schema.precondition)
     add = frozenset(a.substitute(binding) for a in schema.add)
     delete = frozenset(a.substitute(binding) for a in schema.delete) - add
-    hands = tuple(sorted({binding[p] for p in slots.params} | slots.constants))
+    hands = _hands_in_order([binding[p] for p in slots.params], slots.constants)
     args = tuple(binding[p.name] for p in schema.params)
     return GroundAction(schema.name, args, hands, pre, add, delete)
+
+
+def _hands_in_order(bound: Sequence[str], constants: frozenset[str]) -> tuple[str, ...]:
+    """The hands an action occupies: its hand parameters in their order (a joint skill's ?h1
+    then ?h2), then the hand constants it names, each once."""
+    return tuple(dict.fromkeys([*bound, *sorted(constants)]))
 
 
 def ground(domain: Domain, problem: Problem) -> GroundTask:
@@ -411,7 +417,7 @@ class _CompiledSchema:
         pre = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.pre])
         add = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.add])
         delete = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.delete]) - add
-        hands = tuple(sorted({row[i] for i in self.hand_params} | self.hand_constants))
+        hands = _hands_in_order([row[i] for i in self.hand_params], self.hand_constants)
         return GroundAction(self.name, tuple(row[: self.arity]), hands, pre, add, delete)
 
 

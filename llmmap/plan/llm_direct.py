@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from itertools import combinations
 
 from llmmap.domain import bimanual_domain, domain_text
 from llmmap.errors import PddlError
@@ -140,13 +141,16 @@ class LlmDirectPlanner:
         steps_json = grammar.json_items(fences.extract_json(completion.text), "steps")
         objects = self._objects(scene)
         schemas = {name: a.params for name, a in self.domain.actions.items()}
+        pairs = list(combinations(scene.robot_cell.hand_names, 2))
         steps = []
         for t, step in enumerate(steps_json):
             actions = step if isinstance(step, list) else [step]  # a lone action is a step
             row = []
             for i, item in enumerate(actions):
                 where = f"steps[{t}][{i}]"
-                name, args = grammar.named_args(item, grammar.ACTION_KEY, schemas, where)
+                name, args = grammar.named_args(
+                    self._with_the_pair(item, pairs), grammar.ACTION_KEY, schemas, where
+                )
                 try:
                     ground = instantiate(self.domain, objects, self.domain.actions[name], args)
                 except PddlError as e:
@@ -156,6 +160,25 @@ class LlmDirectPlanner:
         if not steps:
             raise LlmAnswerError("the plan has no steps")
         return ParallelPlan(makespan=len(steps), steps=tuple(steps))
+
+    def _with_the_pair(self, item: object, pairs: list[tuple[str, str]]) -> object:
+        """A joint skill in the old form, without its two hands (when the domain named them as
+        constants), with the cell's one pair of hands put in; anything else as it is."""
+        if len(pairs) != 1 or not isinstance(item, dict):
+            return item
+        schema = self.domain.actions.get(item.get(grammar.ACTION_KEY))
+        if schema is None or len(schema.params) < 2:
+            return item
+        hands = schema.params[:2]
+        if not all(self.domain.is_subtype(p.type, self.domain.agent_type) for p in hands):
+            return item
+        hand_keys = [grammar.param_key(p) for p in hands]
+        args = item.get("args")
+        if isinstance(args, list) and len(args) == len(schema.params) - 2:
+            return {**item, "args": [*pairs[0], *args]}
+        if not isinstance(args, list) and not any(k in item for k in hand_keys):
+            return {**item, **dict(zip(hand_keys, pairs[0], strict=True))}
+        return item
 
     def _objects(self, scene: Scene) -> dict[str, str]:
         return {**self.domain.constants, **scene_objects(scene)}

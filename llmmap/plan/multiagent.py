@@ -2,17 +2,21 @@
 
 Built from the parsed Domain and Problem, never from a second domain file:
 
-* Every object or constant of type `hand` becomes an agent of the same (lower-case) name.
+* Every object or constant of type `hand` becomes an agent of the same (lower-case) name,
+  however many hands the robot cell has.
 * A skill with one hand parameter becomes an action of each agent, the hand fixed to it.
-* A joint skill (co_hold, co_move_to: no hand parameter, both hands named as constants) is an
-  action of the first agent only: unified-planning (UP) cannot express an action of two
-  agents (upstream issue #631).
-* A predicate that names a hand goes one of three ways, decided by what the joint skills do
+* A joint skill (co_hold, co_move_to: two hand parameters, ?h1 ?h2) is an action of its first
+  hand's agent, one per second hand, named `co_hold_with_right`: unified-planning (UP) cannot
+  express an action of two agents (upstream issue #631), nor a parameter ranging over agents.
+  A predicate that names two hands (partners) must be static: it is decided while the view is
+  built (an action whose pair is not partners is left out) and is not a fluent of the view.
+  A skill with no hand parameter (hands named as constants) belongs to the first agent.
+* A predicate that names one hand goes one of three ways, decided by what the joint skills do
   with the OTHER hand:
   - written (available, lifting): a shared fluent of `ma_environment` that keeps its hand
     argument, over objects `left_hand`/`right_hand`.  UP refuses an effect on another
     agent's fluent (`Effect` rejects a `Dot`), so co_hold could not otherwise make the
-    right hand hold; and UP forbids an object named like an agent, hence the suffix.
+    second hand hold; and UP forbids an object named like an agent, hence the suffix.
   - only read (control, arm_access): a public fluent of each agent with the hand argument
     dropped, read by the joint skill as `Dot(right, arm_access(a))`.
   - neither (arm_at): a private fluent of each agent, hand argument dropped.
@@ -24,8 +28,8 @@ Measured with FMAP on 4- and 5-block stacking, the fully shared variant (every h
 predicate on the environment) and a variant without joint skills (all hand predicates
 private) were no faster than this one; FMAP's time goes into its search, not the privacy.
 
-A plan of the view maps back to our ground actions by putting the agent back as the hand
-argument (`to_ground_action`), so the same executor checks it.
+A plan of the view maps back to our ground actions by putting the agent (and a joint skill's
+second hand) back as the hand arguments (`to_ground_action`), so the same executor checks it.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ from __future__ import annotations
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from itertools import product
 from typing import TYPE_CHECKING, Any
 
 from llmmap.errors import PddlError, PlannerCrashed
@@ -51,9 +56,10 @@ class HandSplit:
     """The agents, and where each predicate that names a hand goes in the view."""
 
     hands: tuple[str, ...]
-    hand_arg: Mapping[str, int]  # predicate naming a hand -> index of that argument
+    hand_arg: Mapping[str, int]  # predicate naming one hand -> index of that argument
     shared: frozenset[str]  # kept whole on the environment, over hand objects
     public: frozenset[str]  # agent fluents other agents may read
+    static_pairs: frozenset[str] = frozenset()  # predicates naming two hands: never change
 
     @property
     def private(self) -> frozenset[str]:
@@ -64,39 +70,103 @@ class HandSplit:
         return f"{hand}_hand"
 
 
+@dataclass(frozen=True)
+class ViewAction:
+    """An action of one agent in the view: a skill with its hand parameters fixed."""
+
+    name: str  # the skill's name, or `co_hold_with_right` for a joint skill's second hand
+    schema: ActionSchema
+    owner: str  # the agent that does it
+    hands: Mapping[str, str]  # hand parameter -> the hand it is fixed to (the owner's too)
+
+
 def hand_split(domain: Domain, problem: Problem) -> HandSplit:
     """Return the agents and how each predicate splits between agents and environment."""
     objects = problem.all_objects(domain)
     hands = tuple(n for n, t in objects.items() if domain.is_subtype(t, domain.agent_type))
-    hand_arg: dict[str, int] = {}
-    for pred in domain.predicates.values():
-        agent = domain.agent_type
-        where = [i for i, p in enumerate(pred.params) if domain.is_subtype(p.type, agent)]
-        if len(where) > 1:
-            raise PddlError(f"multi-agent view: predicate {pred.name} names two hands")
-        if where:
-            hand_arg[pred.name] = where[0]
     if not hands:
         raise PddlError("multi-agent view: the problem has no hands")
-
-    def about_other(atom: Atom) -> bool:
-        i = hand_arg.get(atom.predicate)
-        return i is not None and atom.args[i] != hands[0]
+    hand_arg: dict[str, int] = {}
+    pairs: set[str] = set()
+    for pred in domain.predicates.values():
+        where = _hand_places(domain, pred.params)
+        if len(where) > 1:
+            pairs.add(pred.name)
+        elif where:
+            hand_arg[pred.name] = where[0]
+    changed = {a.predicate for s in domain.actions.values() for a in (*s.add, *s.delete)}
+    if pairs & changed:
+        raise PddlError(
+            f"multi-agent view: predicate {sorted(pairs & changed)[0]} names two hands and "
+            "changes; only a static one (such as partners) can be decided for the view"
+        )
 
     read: set[str] = set()
     written: set[str] = set()
     for schema in domain.actions.values():
-        if _hand_param(domain, schema) is None:  # a joint skill, done by the first hand
-            read |= {a.predicate for a in schema.precondition if about_other(a)}
-            written |= {a.predicate for a in (*schema.add, *schema.delete) if about_other(a)}
-    return HandSplit(hands, hand_arg, frozenset(written), frozenset(read - written))
+        places = _hand_places(domain, schema.params)
+        if len(places) == 1:
+            continue
+        # A joint skill, done by its first hand (or by the first agent): what it does with the
+        # other hands decides where their predicates go.
+        mine = schema.params[places[0]].name if places else hands[0]
+
+        def about_other(atom: Atom, mine: str = mine) -> bool:
+            i = hand_arg.get(atom.predicate)
+            return i is not None and atom.args[i] != mine
+
+        read |= {a.predicate for a in schema.precondition if about_other(a)}
+        written |= {a.predicate for a in (*schema.add, *schema.delete) if about_other(a)}
+    public = frozenset(read - written)
+    return HandSplit(hands, hand_arg, frozenset(written), public, frozenset(pairs))
 
 
-def _hand_param(domain: Domain, schema: ActionSchema) -> int | None:
-    where = [i for i, p in enumerate(schema.params) if domain.is_subtype(p.type, domain.agent_type)]
-    if len(where) > 1:
-        raise PddlError(f"multi-agent view: skill {schema.name} takes two hand parameters")
-    return where[0] if where else None
+def _hand_places(domain: Domain, params: Sequence[Any]) -> list[int]:
+    """The positions of the parameters of the agent type."""
+    return [i for i, p in enumerate(params) if domain.is_subtype(p.type, domain.agent_type)]
+
+
+def view_actions(domain: Domain, problem: Problem, split: HandSplit) -> list[ViewAction]:
+    """Every action of every agent: one per agent for a one-hand skill; for a joint skill, one
+    per first hand and further hands whose static pair facts (partners) hold at the start."""
+    typed = problem.all_objects(domain)
+    actions: list[ViewAction] = []
+    for schema in domain.actions.values():
+        places = _hand_places(domain, schema.params)
+        if not places:  # hands named as constants: the first agent does it
+            actions.append(ViewAction(schema.name, schema, split.hands[0], {}))
+            continue
+        choices = [
+            [h for h in split.hands if domain.is_subtype(typed[h], schema.params[i].type)]
+            for i in places
+        ]
+        for chosen in product(*choices):
+            hands = {schema.params[i].name: h for i, h in zip(places, chosen, strict=True)}
+            if not _pairs_hold(schema, hands, split, problem):
+                continue
+            name = schema.name if len(chosen) == 1 else f"{schema.name}_with_{'_'.join(chosen[1:])}"
+            actions.append(ViewAction(name, schema, chosen[0], hands))
+    taken = {a.name for a in actions if a.name != a.schema.name} & set(domain.actions)
+    if taken:
+        raise PddlError(f"multi-agent view: the action name {sorted(taken)[0]!r} is taken")
+    return actions
+
+
+def _pairs_hold(
+    schema: ActionSchema, hands: Mapping[str, str], split: HandSplit, problem: Problem
+) -> bool:
+    """Whether the skill's static facts about two hands hold for these hands at the start."""
+    for atom in schema.precondition:
+        if atom.predicate not in split.static_pairs:
+            continue
+        if any(a.startswith("?") and a not in hands for a in atom.args):
+            raise PddlError(
+                f"multi-agent view: {schema.name}: {atom} names a parameter that is not a hand"
+            )
+        ground = Atom(atom.predicate, tuple(hands.get(a, a) for a in atom.args))
+        if ground not in problem.init:
+            return False
+    return True
 
 
 def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
@@ -125,6 +195,8 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
 
     fluents: dict[str, Any] = {}
     for pred in domain.predicates.values():
+        if pred.name in split.static_pairs:
+            continue  # decided while the actions are built
         drop = None if pred.name in split.shared else split.hand_arg.get(pred.name)
         sig = OrderedDict(
             (q.name.lstrip("?"), user_type(domain.widened(q.type)))
@@ -155,19 +227,22 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
             objects[hand] = Object(split.hand_object(hand), user_type(domain.agent_type), env)
     ma.add_objects(objects.values())
 
-    typed = problem.all_objects(domain)
-
     def term(arg: str, binding: Mapping[str, Any]) -> Any:
         return binding[arg] if arg.startswith("?") else objects[arg]
 
-    def expression(atom: Atom, owner: str | None, binding: Mapping[str, Any]) -> Any:
-        """Our atom as an expression of the view; `owner` is the agent that acts, if any."""
+    def expression(
+        atom: Atom,
+        owner: str | None,
+        binding: Mapping[str, Any],
+        hands: Mapping[str, str] | None = None,
+    ) -> Any:
+        """Our atom as an expression of the view; `owner` is the agent that acts, if any, and
+        `hands` what the skill's hand parameters are fixed to."""
         fluent = fluents[atom.predicate]
         at = split.hand_arg.get(atom.predicate)
         if at is None:
             return em.FluentExp(fluent, [term(a, binding) for a in atom.args])
-        # A skill's hand parameter is fixed to the agent doing it.
-        hand = owner if atom.args[at].startswith("?") else atom.args[at]
+        hand = (hands or {}).get(atom.args[at], atom.args[at])
         if hand not in agents:
             raise PddlError(f"multi-agent view: {atom} names an unknown hand {hand!r}")
         rest = [term(a, binding) for i, a in enumerate(atom.args) if i != at]
@@ -177,36 +252,35 @@ def build_ma_problem(domain: Domain, problem: Problem) -> MultiAgentProblem:
         return exp if hand == owner else em.Dot(agents[hand], exp)
 
     refuse_either_parameters(domain, "the multi-agent view")
-    for schema in domain.actions.values():
-        hand_at = _hand_param(domain, schema)
-        owners = split.hands[:1]
-        if hand_at is not None:  # the agents whose type fits the parameter's
-            kind = schema.params[hand_at].type
-            owners = tuple(h for h in split.hands if domain.is_subtype(typed[h], kind))
-        for owner in owners:
-            params = OrderedDict(
-                (p.name.lstrip("?"), user_type(p.type))
-                for i, p in enumerate(schema.params)
-                if i != hand_at
-            )
-            action = InstantaneousAction(schema.name, params, env)
-            binding = {
-                p.name: action.parameter(p.name.lstrip("?"))
-                for i, p in enumerate(schema.params)
-                if i != hand_at
-            }
-            for atom in schema.precondition:
-                action.add_precondition(expression(atom, owner, binding))
-            for atom in schema.delete:
-                if atom not in schema.add:
-                    action.add_effect(expression(atom, owner, binding), False)
-            for atom in schema.add:
-                action.add_effect(expression(atom, owner, binding), True)
-            agents[owner].add_action(action)
+    for view_action in view_actions(domain, problem, split):
+        schema, owner, hands = view_action.schema, view_action.owner, view_action.hands
+        params = OrderedDict(
+            (p.name.lstrip("?"), user_type(p.type)) for p in schema.params if p.name not in hands
+        )
+        action = InstantaneousAction(view_action.name, params, env)
+        binding = {
+            p.name: action.parameter(p.name.lstrip("?"))
+            for p in schema.params
+            if p.name not in hands
+        }
+        for atom in schema.precondition:
+            if atom.predicate not in split.static_pairs:  # those hold: view_actions checked
+                action.add_precondition(expression(atom, owner, binding, hands))
+        for atom in schema.delete:
+            if atom not in schema.add:
+                action.add_effect(expression(atom, owner, binding, hands), False)
+        for atom in schema.add:
+            action.add_effect(expression(atom, owner, binding, hands), True)
+        agents[owner].add_action(action)
 
     for atom in sorted(problem.init):
-        ma.set_initial_value(expression(atom, None, {}), True)
+        if atom.predicate not in split.static_pairs:
+            ma.set_initial_value(expression(atom, None, {}), True)
     for atom in problem.goal:
+        if atom.predicate in split.static_pairs:
+            if atom not in problem.init:
+                raise PddlError(f"multi-agent view: the goal {atom} can never hold")
+            continue
         ma.add_goal(expression(atom, None, {}))
     return ma
 
@@ -215,14 +289,16 @@ def to_ground_action(
     domain: Domain, problem: Problem, action: str, agent: str, args: Sequence[str]
 ) -> GroundAction:
     """Return our ground action for an action of the view done by `agent`."""
-    schema = domain.actions.get(action)
-    if schema is None:
-        raise PlannerCrashed(f"the multi-agent plan has an unknown action {action!r}")
-    full = list(args)
-    hand_at = _hand_param(domain, schema)
-    if hand_at is not None:
-        full.insert(hand_at, agent)
+    split = hand_split(domain, problem)
+    found = [
+        a for a in view_actions(domain, problem, split) if a.name == action and a.owner == agent
+    ]
+    if not found:
+        raise PlannerCrashed(f"the multi-agent plan has an unknown action {action!r} of {agent!r}")
+    schema, hands = found[0].schema, found[0].hands
+    rest = iter(args)
     try:
-        return instantiate(domain, problem.all_objects(domain), schema, tuple(full))
-    except PddlError as e:
+        full = tuple(hands[p.name] if p.name in hands else next(rest) for p in schema.params)
+        return instantiate(domain, problem.all_objects(domain), schema, full)
+    except (PddlError, StopIteration) as e:
         raise PlannerCrashed(f"the multi-agent plan has an action that does not fit: {e}") from e

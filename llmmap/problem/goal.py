@@ -109,6 +109,8 @@ def goal_in_words(scene: Scene, goal: Sequence[Atom]) -> tuple[str, ...]:
             by = lifted[thing]
             if len(by) == len(hands) == 2 and set(by) == set(hands):
                 lines.append(f"{words(thing)} is held up by both hands")
+            elif len(by) == 2:  # two of more hands: say which two
+                lines.append(f"{words(thing)} is held up by both {words(by[0])} and {words(by[1])}")
             else:
                 held = " and ".join(words(h) for h in by)
                 lines.append(f"{words(thing)} is held up by {held}")
@@ -128,7 +130,7 @@ class _Namer:
             spot_name(o.name): f"the start place of {object_words(o)}" for o in scene.objects
         }
         self.words |= {a.name: a.label for a in cell.areas}
-        self.words |= {h: f"the {h} hand" for h in cell.hand_names}
+        self.words |= {h.name: h.spoken for h in cell.hands}
 
     def __call__(self, name: str) -> str:
         return self.words.get(name, name)

@@ -8,6 +8,7 @@ tokens, fewer ways to be wrong.  Nothing the model writes is executed: it is par
 from __future__ import annotations
 
 import json
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from enum import StrEnum
@@ -30,11 +31,12 @@ from llmmap.pddl.check import problem_errors
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.pddl.parser import parse_goal, parse_problem
 from llmmap.problem import prompts
-from llmmap.problem.initial_state import initial_atoms, scene_objects
+from llmmap.problem.initial_state import complete_hands, initial_atoms, scene_objects
 from llmmap.problem.repair import DEFAULT_MAX_REPAIRS, Rejected, Stage, converse
 from llmmap.scene.model import Scene
 from llmmap.scene.recognizer import SceneLayout, recognize
 
+log = logging.getLogger(__name__)
 Describe = Callable[[Scene, SceneLayout], str]
 MAX_GOAL_ATOMS = 16  # StackBlock-5 needs 8; a bound keeps a small model from looping
 INIT_SLACK = 20  # room in the init bound beyond what perception finds
@@ -182,6 +184,9 @@ class LlmProblemWriter:
         """Return the problem the answer holds, checked; raise Rejected saying what is wrong."""
         try:
             problem = self._decode(completion, scene, problem_name)
+            problem, note = complete_hands(problem, scene.robot_cell)
+            if note is not None:
+                log.info("%s", note)
             errors = problem_errors(self.domain, problem)
             if errors:
                 raise PddlError("the problem does not fit the domain:\n  " + "\n  ".join(errors))

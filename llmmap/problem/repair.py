@@ -44,6 +44,7 @@ class Attempt(Frozen):
     call: CallRecord | None = None  # None when the call itself failed
     llm_s: float = 0.0
     planner_s: float = 0.0
+    note: str | None = None  # what the checker completed in the answer, e.g. the cell's hands
 
 
 class RepairFailed(LlmError):
@@ -190,4 +191,12 @@ def write_with_repairs(
         writer.repair_message,
         max_repairs,
     )
-    return RepairRun(problem=problem, plan=plan, attempts=attempts)
+    return RepairRun(problem=problem, plan=plan, attempts=noted(attempts, problem))
+
+
+def noted(attempts: tuple[Attempt, ...], problem: Problem) -> tuple[Attempt, ...]:
+    """The attempts, the last (the one accepted) with what the checker completed in it."""
+    note = problem.metadata.get("completed")
+    if note is None or not attempts:
+        return attempts
+    return (*attempts[:-1], attempts[-1].model_copy(update={"note": note}))

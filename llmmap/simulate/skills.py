@@ -693,8 +693,8 @@ SKILL_ARGS = {
     "move_above": 6,
     "place": 4,
     "place_in": 4,
-    "co_hold": 3,
-    "co_move_to": 5,
+    "co_hold": 5,  # the two hands first, then what co_hold takes
+    "co_move_to": 7,
 }
 JOINT = ("co_hold", "co_move_to")
 
@@ -719,9 +719,9 @@ def skill_for(hands: Hands, action: PlanAction, hand: str) -> Skill:
         case "place_in":
             return place_in(hands, hand, a[1], a[2])
         case "co_hold":
-            return co_hold(hands, hand, a[0])
+            return co_hold(hands, hand, a[2])
         case "co_move_to":
-            return co_move_to(hands, hand, a[0], a[3])
+            return co_move_to(hands, hand, a[2], a[5])
     raise InputError(f"the plan has an action {action.action!r} that the domain lacks")
 
 
@@ -729,7 +729,7 @@ def objects_of(action: PlanAction) -> tuple[str, ...]:
     """The objects an action may touch: contact with anything else is unplanned."""
     a = action.args
     if action.action in JOINT:
-        return (a[0],)
+        return (a[2],)
     if action.action in ("pour", "move_above", "place", "place_in"):
         return (a[1], a[2])
     return (a[1],)

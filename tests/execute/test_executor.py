@@ -92,7 +92,11 @@ def test_a_joint_skill_takes_both_hands(domain, handover_problem, plan):
         plan,
         [
             [
-                act("co_hold", "b1", "hand1", "overlap_area", hands=("left", "right")),
+                act(
+                    "co_hold",
+                    *("left", "right", "b1", "hand1", "overlap_area"),
+                    hands=("left", "right"),
+                ),
                 act("grasp", "right", "b2", "b2_spot", "right_area", hands=("right",)),
             ]
         ],

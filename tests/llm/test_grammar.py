@@ -57,7 +57,7 @@ def test_the_problem_grammar_declares_scene_objects_only(domain, objects):
     decls = next(line for line in gbnf.splitlines() if line.startswith("decls ::="))
     assert '("\\n    tray - point")?' in decls and '("\\n    white_block - object")?' in decls
     assert decls.count("white_block - object") == 1  # declared once at most, never looped
-    assert "left - hand" not in decls  # the hands are constants of the domain
+    assert '("\\n    left - hand")?' in decls  # the hands are objects of the problem
 
 
 def test_the_example_layouts_parse_as_the_grammar_writes_them(domain):

@@ -99,3 +99,33 @@ def test_an_optional_bounded_repair_sends_the_error_back():
     )
     assert [a.stage for a in run.attempts] == [Stage.ANSWER, Stage.DONE]
     assert "unknown action 'teleport'" in model.requests[1].messages[-1].content
+
+
+FRUIT = generate("servefruit", 3)  # a bowl that only two hands lift
+OLD_JOINT = [
+    # The old domain's joint skills named no hands: both were its constants left and right.
+    [action("co_hold", o="bowl", p="bowl_spot", a="left_area")],
+    [
+        {
+            "action": "co_move_to",
+            "args": ["bowl", "bowl_spot", "left_area", "serve_point", "overlap_area"],
+        }
+    ],
+]
+
+
+def test_a_joint_skill_in_the_old_form_gets_the_cells_one_pair_of_hands():
+    model = MockModel(["```json\n" + json.dumps({"steps": OLD_JOINT}) + "\n```"])
+    run = LlmDirectPlanner(model).plan(FRUIT.scene, FRUIT.instruction)
+    hold, carry = (step[0] for step in run.plan.steps)
+    assert hold.args == ("left", "right", "bowl", "bowl_spot", "left_area")
+    assert carry.args[:3] == ("left", "right", "bowl") and carry.hands == ("left", "right")
+
+
+def test_a_joint_skill_in_the_old_form_is_refused_where_the_cell_has_more_pairs():
+    from llmmap.scene.cells import three_arm_cell
+
+    scene = FRUIT.scene.model_copy(update={"cell": three_arm_cell()})
+    model = MockModel(["```json\n" + json.dumps({"steps": OLD_JOINT[:1]}) + "\n```"])
+    with pytest.raises(RepairFailed, match="co_hold lacks 'h1', 'h2'"):
+        LlmDirectPlanner(model).plan(scene, FRUIT.instruction)

@@ -31,9 +31,10 @@ def test_goal_errors_are_named(domain, handover_problem, atom, message):
 
 
 def test_unknown_type_and_constant_clash(domain, handover_problem):
-    bad = replace(
-        handover_problem, objects={**handover_problem.objects, "cup": "mug", "left": "hand"}
-    )
+    bad = replace(handover_problem, objects={**handover_problem.objects, "cup": "mug"})
     errors = problem_errors(domain, bad)
     assert any("unknown type 'mug'" in e for e in errors)
+    # The bimanual domain has no constants (hands are objects); a domain with one does.
+    with_constant = replace(domain, constants={"left": "hand"})
+    errors = problem_errors(with_constant, handover_problem)
     assert any("'left' is already a constant" in e for e in errors)

@@ -40,7 +40,11 @@ def test_domain_has_the_papers_predicates_and_skills(domain):
     assert table_one <= set(domain.predicates)
     assert table_two <= set(domain.actions)
     assert {"hand", "area", "point", "object"} <= set(domain.types)
-    assert domain.constants == {"left": "hand", "right": "hand"}
+    assert domain.constants == {}  # hands are objects of the problem, as many as the cell has
+    assert [p.type for p in domain.predicates["partners"].params] == ["hand", "hand"]
+    for joint in ("co_hold", "co_move_to"):
+        params = domain.actions[joint].params
+        assert [p.type for p in params[:2]] == ["hand", "hand"]
 
 
 def test_problem_round_trips_through_the_writer(handover_problem):

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from llmmap.errors import InputError, SceneError
+from llmmap.errors import InputError
 from llmmap.execute.ground_truth import validate
 from llmmap.formats import read_scene
 from llmmap.llm.registry import LlmOptions
@@ -161,11 +161,13 @@ def test_a_custom_task_file_needs_no_target_but_a_family_task_does():
         Task(family="servefruit", scene=task.scene, instruction="x", goal_pddl=task.goal_pddl)
 
 
-def test_three_hands_are_refused_before_planning():
+def test_a_cell_with_three_hands_plans_for_all_three():
     cell = wide_cell()
     extra = cell.hands[1].model_copy(update={"name": "third"})
     scene = read_scene(EXAMPLE).model_copy(
         update={"cell": cell.model_copy(update={"hands": (*cell.hands, extra)})}
     )
-    with pytest.raises(SceneError, match="hands left and right"):
-        plan_scene(scene, goal="(and (has_water green_cup))")
+    run = plan_scene(scene, goal="(and (has_water green_cup))")
+    assert run.report.success
+    assert run.plan.hands == ("left", "right", "third")  # the cell's hands, in cell order
+    assert "left right third - hand" in run.problem_pddl

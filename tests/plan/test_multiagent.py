@@ -11,7 +11,7 @@ pytest.importorskip("unified_planning")
 
 FIXTURES = Path(__file__).parent / "fixtures"
 SINGLE_HAND = {"grasp", "move_to", "release", "push", "pour", "move_above", "place", "place_in"}
-JOINT = {"co_hold", "co_move_to"}
+JOINT = {"co_hold_with_right", "co_move_to_with_right"}  # the first hand does them
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +58,7 @@ def test_each_agent_has_its_actions(view):
 
 
 def test_joint_skill_reads_the_other_hand(view):
-    co_hold = view.agent("left").action("co_hold")
+    co_hold = view.agent("left").action("co_hold_with_right")
     conditions = {str(c) for c in co_hold.preconditions}
     assert "right.control" in conditions
     assert "available(right_hand)" in conditions
@@ -81,5 +81,8 @@ def test_actions_map_back_with_the_agent_as_hand(problem):
     args = ("right", "b2", "b2_spot", "right_area")
     want = instantiate(domain, objects, domain.actions["grasp"], args)
     assert got == want
-    joint = to_ground_action(domain, problem, "co_hold", "left", ["b2", "hand1", "overlap_area"])
+    joint = to_ground_action(
+        domain, problem, "co_hold_with_right", "left", ["b2", "hand1", "overlap_area"]
+    )
     assert joint.hands == ("left", "right")
+    assert joint.args == ("left", "right", "b2", "hand1", "overlap_area")

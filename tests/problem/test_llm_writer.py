@@ -11,13 +11,16 @@ from llmmap.llm.errors import LlmUnavailable
 from llmmap.llm.mock import MockModel
 from llmmap.llm.replay import RecordingModel, ReplayModel, read_records
 from llmmap.pddl.check import problem_errors
+from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_goal
+from llmmap.pddl.writer import problem_to_pddl
 from llmmap.plan.llm_direct import LlmDirectPlanner
 from llmmap.plan.model import ParallelPlan
 from llmmap.problem import prompts
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.problem.llm_writer import LlmProblemWriter, WriterMode
 from llmmap.problem.repair import RepairFailed, Stage, write_with_repairs
+from llmmap.problem.writer import scene_problem
 from llmmap.tasks.registry import generate
 from tests.conftest import FIXTURES
 
@@ -43,6 +46,27 @@ def test_a_fenced_correct_problem_passes_the_check(domain):
     assert problem_errors(domain, result.problem) == []
     assert result.problem.name == NAME  # the model's own name for it is replaced
     assert [a.stage for a in result.attempts] == [Stage.DONE]
+    assert result.problem.init == initial_atoms(TASK.scene)
+
+
+def test_an_answer_written_when_hands_were_constants_gets_the_cells_hands_and_partners(domain):
+    # The recorded answer declares no hands and lists no partners (the old domain's constants).
+    assert " - hand" not in FENCED_PROBLEM and "partners" not in FENCED_PROBLEM
+    _, result = run([FENCED_PROBLEM])
+    problem = result.problem
+    assert list(problem.objects)[:2] == ["left", "right"]
+    assert {problem.objects["left"], problem.objects["right"]} == {"hand"}
+    assert Atom("partners", ("left", "right")) in problem.init
+    note = result.attempts[-1].note
+    assert note is not None and "hand objects left, right" in note
+    assert "(partners left right)" in note
+    assert problem.metadata["completed"] == note
+
+
+def test_an_answer_that_declares_the_hands_is_taken_as_written(domain):
+    full = problem_to_pddl(scene_problem(TASK.scene, parse_goal(TASK.goal_pddl), "p", "x"))
+    _, result = run([f"```pddl\n{full}```"])
+    assert result.attempts[-1].note is None and "completed" not in result.problem.metadata
     assert result.problem.init == initial_atoms(TASK.scene)
 
 

@@ -219,7 +219,7 @@ def test_a_box_on_a_line_counts_where_more_hands_reach():
     assert cell.area_at_u(279.9) == "left_area" and cell.area_at_y(-0.2001) == "right_area"
 
 
-def test_a_cell_with_three_hands_loads_but_the_two_hand_domain_refuses_it_clearly():
+def test_a_cell_with_three_hands_gives_each_hand_its_facts_and_every_pair_partners():
     data = four_area_cell().model_dump()
     data["hands"] = [*data["hands"], {**data["hands"][1], "name": "third"}]
     scene = Scene(
@@ -228,8 +228,12 @@ def test_a_cell_with_three_hands_loads_but_the_two_hand_domain_refuses_it_clearl
         human=Human(position=Position(x=1.25, y=0.0)),
         cell=Cell.model_validate(data),
     )
-    with pytest.raises(SceneError, match="plans for the hands left and right.*left, right, third"):
-        initial_atoms(scene)
+    atoms = initial_atoms(scene)
+    pairs = {a.args for a in atoms if a.predicate == "partners"}
+    assert pairs == {("left", "right"), ("left", "third"), ("right", "third")}  # cell order
+    third = {a for a in atoms if "third" in a.args and a.predicate != "partners"}
+    assert {a.predicate for a in third} == {"control", "available", "arm_at", "arm_access"}
+    assert scene_objects(scene)["third"] == "hand"
 
 
 def test_an_object_with_only_a_box_uses_it_even_when_positions_are_preferred():

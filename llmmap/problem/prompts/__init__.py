@@ -47,8 +47,9 @@ def cell_text(scene: Scene) -> str:
     cell = scene.robot_cell
     hands, areas = cell.hand_names, cell.area_names
     text = (
-        f"The robot has {_count(len(hands), 'hand')}, {_and(hands)} (constants of the domain: "
-        f"never declare them). The table is cut into {_count(len(areas), 'area')}, from the "
+        f"The robot has {_count(len(hands), 'hand')}, {_and(hands)} (objects of type hand; a "
+        f"joint skill names two partners). The table is cut into "
+        f"{_count(len(areas), 'area')}, from the "
         f"robot's left to its right: {_and(areas)}."
     )
     reach = "; ".join(f"the {h.name} hand reaches {_and(h.reaches)}" for h in cell.hands)
