@@ -825,7 +825,7 @@ SKILL_ARGS = {
     "move_above": 6,
     "place": 4,
     "place_in": 4,
-    "co_hold": 5,
+    "co_hold": 5,  # the two hands first, then what co_hold takes
     "co_move_to": 7,
 }
 JOINT = ("co_hold", "co_move_to")
