@@ -7,6 +7,7 @@ import importlib.util
 import numpy as np
 import pytest
 
+from llmmap.execute.ground_truth import validate
 from tests.simulate.tiny import three_arm_plan, three_arm_task
 
 # Not imported here: MuJoCo picks its GL backend on import, and llmmap.simulate chooses it.
@@ -19,6 +20,7 @@ def test_three_arms_hand_a_block_on_and_stack_on_it_judged_from_poses():
     from llmmap.simulate import simulator
 
     task, plan = three_arm_task(), three_arm_plan()
+    assert validate(task, plan).success  # the symbolic executor agrees it is a plan
     runner = simulator().Runner(task)
     assert runner.world.hands == ("left", "middle", "right")
     for hand in runner.world.hands:  # each arm stands at its hand's mount

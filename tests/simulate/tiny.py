@@ -105,7 +105,7 @@ def three_arm_task() -> Task:
         variant="three arms",
         scene=scene,
         instruction="stack the blue block on the red block on the tray",
-        goal_pddl="(and (object_at_point red_block tray) (object_on blue_block red_block))",
+        goal_pddl="(and (object_at_point red_block tray) (on blue_block red_block))",
         target=StackBlockTarget(piles=(("red_block", "blue_block"),), tray="tray"),
     )
 
@@ -132,7 +132,8 @@ def three_arm_plan() -> ParallelPlan:
              "right_overlap_area"),),
         (act("place", "right", blue, red, "right_overlap_area"),),
     )
-    order = tuple((k, k + 1) for k in range(len(steps)))
+    # Actions numbered in step order: 0 and 1 are step 1's two grasps.
+    order = ((0, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 7), (1, 7), (7, 8))
     return ParallelPlan(
         hands=("left", "middle", "right"), makespan=len(steps), steps=steps, order=order
     )
