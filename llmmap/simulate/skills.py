@@ -477,6 +477,18 @@ def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
     yield hands.move(hand, Pose(at + [0, 0, LIFT_AFTER], rotation), SPEED_FINE)
 
 
+def _leaned(hands: Hands, hand: str, upright: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The pointing-down hand `upright` leaned GRASP_TILT about its closing axis, its wrist
+    away from the base at `at` (the fingertips towards it)."""
+    radial = at[:2] - arm_base(hands.scene, hand)[:2]
+    closing = upright[:, 1]
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(closing, sign * GRASP_TILT) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:
+            return rotation
+    return upright
+
+
 def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
     """The level hand's grasp pose and the pose APPROACH behind it, pointing away from the
     arm's base through the cup's axis, the fingers across it at its middle; None when the arm
@@ -636,12 +648,18 @@ def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
     # The fingers side by side across the push.
     rotation = top_down(hands.yaw_near(hand, start, math.atan2(d[1], d[0])))
     behind = np.array([start[0], start[1], z]) - d * standoff
+    shift = np.zeros(3)
+    if _beside_base(hands, hand, behind):  # lean as a grasp there does, fingertips in place
+        leaned = _leaned(hands, hand, rotation, behind)
+        shift = (rotation[:, 2] - leaned[:, 2]) * FINGER_REACH
+        rotation = leaned
+    behind = behind + shift
     yield Grip(opening, 0.0)
     hands.opening[hand] = opening
     yield from hands.travel(hand, Pose(behind + [0, 0, APPROACH], rotation), name)
     yield hands.move(hand, Pose(behind, rotation), SPEED_FINE)
     hands.touching[hand].add(name)
-    end = np.array([goal[0], goal[1], z]) - d * contact
+    end = np.array([goal[0], goal[1], z]) - d * contact + shift
     yield hands.move(hand, Pose(end, rotation), SPEED_FINE)
     yield hands.move(hand, Pose(end - d * 0.03, rotation), SPEED_FINE)
     hands.touching[hand].discard(name)
