@@ -33,7 +33,8 @@ GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when g
 # mouth; held here it is 3.8 cm over the rim, room for the beads to run out below it.
 CUP_GRIP_BELOW_RIM = 0.045
 GRASP_TILT_NEAR = 0.22  # m from the arm's base: closer, the hand leans in a grasp ...
-GRASP_TILT = math.radians(20)  # ... by this much
+GRASP_TILT = math.radians(20)  # ... by this much, or where the arm does not reach that:
+GRASP_TILTS_FURTHER = (math.radians(30), math.radians(40))
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -543,10 +544,14 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
     upright = top_down(yaw)
     closing = upright[:, 1]
     tip = at + upright[:, 2] * FINGER_REACH
-    for sign in (1.0, -1.0):
-        rotation = rotation_about(closing, sign * GRASP_TILT) @ upright
-        if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
-            return tip + rotation[:, 2] * -FINGER_REACH, rotation
+    # Closest to the base even the lean of GRASP_TILT is out of reach: lean further there.
+    for tilt in (GRASP_TILT, *GRASP_TILTS_FURTHER):
+        for sign in (1.0, -1.0):
+            rotation = rotation_about(closing, sign * tilt) @ upright
+            if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
+                grip = tip + rotation[:, 2] * -FINGER_REACH
+                if tilt == GRASP_TILTS_FURTHER[-1] or hands.reachable(hand, Pose(grip, rotation)):
+                    return grip, rotation
     return at, upright
 
 
