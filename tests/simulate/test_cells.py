@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from llmmap.execute.ground_truth import validate
-from tests.simulate.tiny import three_arm_plan, three_arm_task
+from llmmap.pipeline import plan_scene
+from tests.simulate.tiny import dual_nicol_chain_task, three_arm_plan, three_arm_task
 
 # Not imported here: MuJoCo picks its GL backend on import, and llmmap.simulate chooses it.
 if not all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "gymnasium_robotics")):
@@ -56,3 +57,21 @@ def test_the_camera_frames_the_whole_wider_table():
         assert columns[0] < 40 and columns[-1] > 120  # and it spans most of the width
     finally:
         recorder.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("make_task", "hands"),
+    [(three_arm_task, 3), (dual_nicol_chain_task, 4)],
+)
+def test_the_optimal_planners_plan_for_a_cell_runs_on_its_arms(make_task, hands):
+    from llmmap.simulate import simulator
+
+    task = make_task()
+    run = plan_scene(task.scene, goal=task.goal_pddl, planner="optimal")
+    assert len(run.plan.hands) == hands
+    grasps = [a for a in run.plan.actions if a.action == "grasp"]
+    assert len({a.hands[0] for a in grasps}) == hands  # every arm takes a block on its way
+    report = simulator().simulate(task, run.plan)
+    assert report.success, report.failures
+    assert report.arm_arm_contacts == 0 and report.reach_failures == 0

@@ -119,21 +119,95 @@ def three_arm_plan() -> ParallelPlan:
 
     red, blue = "red_block", "blue_block"
     steps = (
-        (act("grasp", "left", red, "red_block_spot", "left_area"),
-         act("grasp", "right", blue, "blue_block_spot", "right_area")),
-        (act("move_to", "left", red, "red_block_spot", "left_area", "handover_left",
-             "left_overlap_area"),),
+        (
+            act("grasp", "left", red, "red_block_spot", "left_area"),
+            act("grasp", "right", blue, "blue_block_spot", "right_area"),
+        ),
+        (
+            act(
+                "move_to",
+                "left",
+                red,
+                "red_block_spot",
+                "left_area",
+                "handover_left",
+                "left_overlap_area",
+            ),
+        ),
         (act("release", "left", red, "handover_left", "left_overlap_area"),),
         (act("grasp", "middle", red, "handover_left", "left_overlap_area"),),
-        (act("move_to", "middle", red, "handover_left", "left_overlap_area", "tray",
-             "right_overlap_area"),),
+        (
+            act(
+                "move_to",
+                "middle",
+                red,
+                "handover_left",
+                "left_overlap_area",
+                "tray",
+                "right_overlap_area",
+            ),
+        ),
         (act("release", "middle", red, "tray", "right_overlap_area"),),
-        (act("move_above", "right", blue, red, "blue_block_spot", "right_area",
-             "right_overlap_area"),),
+        (
+            act(
+                "move_above",
+                "right",
+                blue,
+                red,
+                "blue_block_spot",
+                "right_area",
+                "right_overlap_area",
+            ),
+        ),
         (act("place", "right", blue, red, "right_overlap_area"),),
     )
     # Actions numbered in step order: 0 and 1 are step 1's two grasps.
     order = ((0, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 7), (1, 7), (7, 8))
     return ParallelPlan(
         hands=("left", "middle", "right"), makespan=len(steps), steps=steps, order=order
+    )
+
+
+def dual_nicol_chain_task() -> Task:
+    """Two NICOL robots: a red block at the left end of the long table, the tray at the right
+    end, and a handover point in each area two hands share: three handovers on the way."""
+    cell = shipped_cell("dual-nicol")
+    height = cell.table.height
+    handovers = tuple(
+        ScenePoint(
+            name=name,
+            kind=PointKind.HANDOVER,
+            label=f"the handover point in the {area}",
+            position=Position(x=0.55, y=y, z=height),
+        )
+        for name, area, y in (
+            ("handover_a", "left overlap area", 0.6),
+            ("handover_b", "middle area", 0.0),
+            ("handover_c", "right overlap area", -0.6),
+        )
+    )
+    tray = ScenePoint(
+        name="tray",
+        kind=PointKind.TRAY,
+        label="the tray",
+        position=Position(x=0.7, y=-1.0, z=height + 0.01),
+    )
+    block = SceneObject(
+        name="red_block", kind="block", color="red", position=Position(x=0.55, y=1.05)
+    )
+    scene = Scene(
+        table=cell.table,
+        objects=(block,),
+        points=(*hand_origins(cell.cell), *handovers, tray),
+        human=Human(position=Position(x=1.25, y=-1.0)),
+        cell=cell.cell,
+    )
+    return Task(
+        family="stackblock-1",
+        seed=0,
+        variant="dual-nicol handover chain",
+        scene=scene,
+        instruction="put the red block on the tray",
+        goal_pddl="(and (object_at_point red_block tray) (is_free red_block))",
+        target=StackBlockTarget(piles=(("red_block",),), tray="tray"),
     )
