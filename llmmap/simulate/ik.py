@@ -209,7 +209,7 @@ class DualArmIK:
 
     def clearance(self, hand: str, q: np.ndarray) -> float:
         """The least distance from the arm, at joints `q`, to the other arms where they are
-        now, measured between points along their links (elbow to fingers): what keeps them
+        now, measured between points along their links (elbow to wrist): what keeps them
         apart, roughly."""
         full = self.configuration.q.copy()
         full[self.qpos_index[hand]] = q
@@ -306,13 +306,12 @@ def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     return mat.reshape(3, 3)
 
 
-LINKS = tuple(f"panda0_link{i}" for i in range(3, 8))
+LINKS = tuple(f"panda0_link{i}" for i in range(3, 8))  # elbow .. wrist flange
 
 
 def _link_points(model: mujoco.MjModel, data: mujoco.MjData, hand: str) -> np.ndarray:
-    """The origins of an arm's links from the elbow on, the points between them, and the
-    fingers' middle."""
+    """The origins of an arm's links from the elbow to the wrist and the points between them:
+    not the hand, which a joint skill or a pour brings near the other hand on purpose."""
     origins = [data.xpos[model.body(f"{hand}/{link}").id] for link in LINKS]
-    origins.append(data.site_xpos[model.site(f"{hand}/{EE_SITE}").id])
     between = [(a + b) / 2 for a, b in zip(origins, origins[1:], strict=False)]
     return np.array(origins + between)

@@ -85,6 +85,7 @@ CO_HOLD_SQUEEZE = 0.012  # ... by this much
 # height, so that the level hand stays below the rim.
 SIDE_GRIP_PAST = 0.01
 SIDE_GRIP_HEIGHT = 0.45
+SIDE_GRIP_TURNS = tuple(math.radians(a) for a in (0, 30, -30, 60, -60, 90, -90))
 
 
 @dataclass(frozen=True)
@@ -492,20 +493,25 @@ def _leaned(hands: Hands, hand: str, upright: np.ndarray, at: np.ndarray) -> np.
 
 def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
     """The level hand's grasp pose and the pose APPROACH behind it, pointing away from the
-    arm's base through the cup's axis, the fingers across it at its middle; None when the arm
-    reaches either pose with neither of the hand's two turns about its axis."""
+    arm's base through the cup's axis (or turned from that), the fingers across it at its
+    middle; None when the arm reaches not all of these and the lift after with any of them."""
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
     radial = obj.position[:2] - arm_base(hands.scene, hand)[:2]
-    d = np.array([*(radial / (np.linalg.norm(radial) or 1.0)), 0.0])
+    away = _azimuth(radial)
     middle = obj.position + [0, 0, shape.height * SIDE_GRIP_HEIGHT]
-    at = middle - d * (FINGER_REACH - SIDE_GRIP_PAST)
-    for sign in (1.0, -1.0):
-        closing = sign * np.cross([0.0, 0.0, 1.0], d)
-        rotation = np.column_stack([np.cross(closing, d), closing, d])
-        grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
-        if hands.reachable(hand, grip) and hands.reachable(hand, behind):
-            return grip, behind
+    # Pointing straight away from the base first; beside the base, where a level hand cannot
+    # point that way, turned towards the table's far side.
+    for turn in SIDE_GRIP_TURNS:
+        d = np.array([math.cos(away + turn), math.sin(away + turn), 0.0])
+        at = middle - d * (FINGER_REACH - SIDE_GRIP_PAST)
+        for sign in (1.0, -1.0):
+            closing = sign * np.cross([0.0, 0.0, 1.0], d)
+            rotation = np.column_stack([np.cross(closing, d), closing, d])
+            grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
+            lifted = Pose(at + [0, 0, LIFT_AFTER], rotation)
+            if all(hands.reachable(hand, pose) for pose in (grip, behind, lifted)):
+                return grip, behind
     return None
 
 
@@ -709,16 +715,18 @@ def _pour_way(hands: Hands, hand: str, name: str, target: str, u: np.ndarray, si
 
 POUR_DIRECTIONS = 12  # waiting sides of the target tried, every 30 degrees
 POUR_CHECK_ANGLES = (0.0, math.radians(50), POUR_TILT, math.radians(125))
-# m between points along the arms' links (elbow to fingers) that keeps their bodies apart:
+# m between points along the arms' links (elbow to wrist) that keeps their bodies apart:
 # the links are up to 0.13 m thick.
 POUR_CLEAR = 0.2
+POUR_NEARER = 0.02  # ... or, nearer already, come at most this much nearer
 
 
 def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
     """The side to pour from: of the sides around the target whose tipped poses the arm
     reaches, the nearest to the one facing the arm's base that keeps the arm POUR_CLEAR from
-    the other arms (e.g. the one holding the target); failing that, the one that keeps it
-    farthest from them; the side facing the base when it reaches none."""
+    the other arms (e.g. the one holding the target), or no nearer than now less POUR_NEARER;
+    failing that, the one that keeps it farthest from them; the side facing the base when it
+    reaches none."""
     other = hands.world.pose(target)[0]
     facing = arm_base(hands.scene, hand)[:2] - other[:2]
     toward = _azimuth(facing)
@@ -726,6 +734,10 @@ def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
         (2 * math.pi * k / POUR_DIRECTIONS for k in range(POUR_DIRECTIONS)),
         key=lambda a: abs(_wrapped(a)),
     )
+    # Arms already nearer each other than POUR_CLEAR (e.g. at two handover points) need only
+    # come no nearer.
+    now = hands.clearance(hand, hands.reference[hand])
+    enough = POUR_CLEAR if now is None else min(POUR_CLEAR, now - POUR_NEARER)
     best, best_clearance = None, -math.inf
     for offset in offsets:
         u = np.array([math.cos(toward + offset), math.sin(toward + offset), 0.0])
@@ -738,7 +750,7 @@ def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
             clearances = [hands.clearance(hand, pose) for pose in poses]
             if any(c is None for c in clearances):
                 continue
-            if min(clearances) >= POUR_CLEAR:
+            if min(clearances) >= enough:
                 return way
             if min(clearances) > best_clearance:
                 best, best_clearance = way, min(clearances)
