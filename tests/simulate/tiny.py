@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from llmmap.plan.model import ParallelPlan, PlanAction
-from llmmap.scene.cells import shipped_cell
+from llmmap.scene.cells import ShippedCell, shipped_cell
 from llmmap.scene.model import Human, PointKind, Position, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import hand_origins
 from llmmap.tasks.model import StackBlockTarget, Task
@@ -92,21 +92,33 @@ def three_arm_task() -> Task:
             name="blue_block", kind="block", color="blue", position=Position(x=0.55, y=-0.7)
         ),
     )
-    scene = Scene(
-        table=cell.table,
-        objects=objects,
-        points=points,
-        human=Human(position=Position(x=1.25, y=-0.3)),
-        cell=cell.cell,
+    return _pile_task(
+        cell,
+        Scene(
+            table=cell.table,
+            objects=objects,
+            points=points,
+            human=Human(position=Position(x=1.25, y=-0.3)),
+            cell=cell.cell,
+        ),
+        ("red_block", "blue_block"),
+        "stack the blue block on the red block on the tray",
     )
+
+
+def _pile_task(cell: ShippedCell, scene: Scene, pile: tuple[str, ...], instruction: str) -> Task:
+    """The task of making one pile on the scene's tray, bottom first, its top block let go."""
+    goal = [f"(object_at_point {pile[0]} tray)"]
+    goal += [f"(on {upper} {lower})" for lower, upper in zip(pile, pile[1:], strict=False)]
+    goal.append(f"(is_free {pile[-1]})")
     return Task(
-        family="stackblock-2",
+        family=f"stackblock-{len(pile)}",
         seed=0,
-        variant="three arms",
+        variant=f"a pile on the {cell.name} cell",
         scene=scene,
-        instruction="stack the blue block on the red block on the tray",
-        goal_pddl="(and (object_at_point red_block tray) (on blue_block red_block))",
-        target=StackBlockTarget(piles=(("red_block", "blue_block"),), tray="tray"),
+        instruction=instruction,
+        goal_pddl=f"(and {' '.join(goal)})",
+        target=StackBlockTarget(piles=(pile,), tray="tray"),
     )
 
 
@@ -202,12 +214,4 @@ def dual_nicol_chain_task() -> Task:
         human=Human(position=Position(x=1.25, y=-1.0)),
         cell=cell.cell,
     )
-    return Task(
-        family="stackblock-1",
-        seed=0,
-        variant="dual-nicol handover chain",
-        scene=scene,
-        instruction="put the red block on the tray",
-        goal_pddl="(and (object_at_point red_block tray) (is_free red_block))",
-        target=StackBlockTarget(piles=(("red_block",),), tray="tray"),
-    )
+    return _pile_task(cell, scene, ("red_block",), "put the red block on the tray")
