@@ -153,3 +153,16 @@ def test_a_task_of_your_own_is_refused_in_one_line(files, capsys):
     task_file, plan_file = files(custom, carry_plan())
     assert main(["simulate", task_file, plan_file, "--no-render"]) == 2
     assert "custom task" in _one_error_line(capsys)
+
+
+def test_a_plan_for_a_hand_the_cell_lacks_is_bad_input(files, capsys):
+    grasp = PlanAction(
+        action="grasp",
+        args=("middle", "red_block", "red_block_spot", "right_area"),
+        hands=("middle",),
+    )  # NICOL has no middle arm
+    plan = ParallelPlan(hands=("middle",), makespan=1, steps=((grasp,),))
+    task_file, plan_file = files(one_block_task(), plan)
+    assert main(["simulate", task_file, plan_file, "--no-render"]) == 2
+    err = _one_error_line(capsys)
+    assert "'middle'" in err and "left, right" in err
