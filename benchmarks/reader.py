@@ -5,7 +5,9 @@
     python benchmarks/reader.py --file my_sentences.jsonl --quiet
 
 Each line of the file is {"task", "seed", "sentence", "goal", "kind"}: a sentence about the
-scene of a generated task and the goal it means (issue 10's goal conventions). A sentence is
+scene of a generated task and the goal it means (issue 10's goal conventions); or
+{"scene", "sentence", "goal", "kind"}, where "scene" names a scene file `scenes/NAME.json`
+beside the sentences file (a scene on another robot cell, issue 11). A sentence is
 read when the reader's goal has exactly the expected atoms, as a set. Prints the score, the
 score by kind, and every miss with the reader's error or the goal it wrote instead.
 """
@@ -22,18 +24,20 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from llmmap.errors import InputError, LlmmapError
+from llmmap.formats import read_scene
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_goal
 from llmmap.problem.translator import translate_goal
-from llmmap.scene.model import Frozen
+from llmmap.scene.model import Frozen, Scene
 from llmmap.tasks.registry import generate
 
 DEFAULT_FILE = Path(__file__).parent.parent / "tests/problem/fixtures/paraphrases.jsonl"
 
 
 class Paraphrase(Frozen):
-    task: str
-    seed: int
+    task: str | None = None
+    seed: int | None = None
+    scene: str | None = None  # a scene file scenes/NAME.json beside the sentences, not a task
     sentence: str
     goal: str
     kind: str
@@ -51,26 +55,38 @@ class Reading(Frozen):
     reader_s: float
 
 
-def load(path: Path) -> list[Paraphrase]:
-    """Read the JSON Lines file; a malformed line is an error naming its line number."""
+def load(path: Path) -> list[tuple[Paraphrase, Scene]]:
+    """Read the JSON Lines file and each sentence's scene; a bad line is an error naming it."""
     rows = []
     for number, line in enumerate(path.read_text().splitlines(), 1):
         if not line.strip():
             continue
         try:
-            rows.append(Paraphrase.model_validate_json(line))
+            row = Paraphrase.model_validate_json(line)
         except ValidationError as e:
             msg = e.errors()[0]["msg"]
             raise InputError(f"line {number}: not a paraphrase record: {msg}") from None
+        rows.append((row, scene_of(row, path.parent, number)))
     return rows
+
+
+def scene_of(row: Paraphrase, folder: Path, number: int) -> Scene:
+    if row.scene is not None:
+        return read_scene(folder / "scenes" / f"{row.scene}.json")
+    if row.task is None or row.seed is None:
+        raise InputError(f"line {number}: a paraphrase needs a task and a seed, or a scene")
+    return generate(row.task, row.seed).scene
+
+
+def where(row: Paraphrase) -> str:
+    return f"scene {row.scene}" if row.scene is not None else f"{row.task} seed {row.seed}"
 
 
 def goal_text(atoms: set[Atom]) -> str:
     return "(and " + " ".join(sorted(str(a) for a in atoms)) + ")"
 
 
-def read_one(paraphrase: Paraphrase) -> Reading:
-    scene = generate(paraphrase.task, paraphrase.seed).scene
+def read_one(paraphrase: Paraphrase, scene: Scene) -> Reading:
     expected = set(parse_goal(paraphrase.goal))
     start = time.process_time()
     try:
@@ -117,7 +133,7 @@ def print_report(readings: list[Reading], quiet: bool) -> None:
         print(f"\n## {len(misses)} misses\n")
     for r in misses:
         p = r.paraphrase
-        print(f"- [{p.kind}] {p.task} seed {p.seed}: {p.sentence!r}")
+        print(f"- [{p.kind}] {where(p)}: {p.sentence!r}")
         if r.error is not None:
             print(f"    refused: {r.error.splitlines()[0]}")
             continue
@@ -138,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"no such file: {args.file}", file=sys.stderr)
         return 2
     try:
-        readings = [read_one(p) for p in load(args.file)]
+        readings = [read_one(p, scene) for p, scene in load(args.file)]
     except LlmmapError as e:  # a bad line, an unknown family, a goal that does not parse
         print(f"{args.file}: {e}", file=sys.stderr)
         return 2
