@@ -29,6 +29,7 @@ class Roles:
     contents: list[Ref] = field(default_factory=list)  # 'with the apple', 'with water'
     water_in: list[Ref] = field(default_factory=list)  # 'the water in the blue cup'
     hands: tuple[str, ...] | None = None
+    pair: bool = False  # "with both hands" on a cell of more: the two that can
     recipient: bool = False
     handed_to: bool = False  # the person came after 'to': "lift it up to the user"
     for_person: bool = False  # "for me": who asks, unless nothing else says where
@@ -115,7 +116,9 @@ def _unassign(roles: Roles, ref: Ref) -> None:
 
 def _assign(roles: Roles, ref: Ref, prep: str | None, previous: Ref | None) -> None:
     if ref.kind is RefKind.HANDS:
-        roles.hands = ref.names
+        # "with the middle arm and the right arm": every hand the clause names
+        roles.hands = (*(roles.hands or ()), *ref.names) if ref.names else ref.names
+        roles.pair |= ref.pair
     elif ref.kind is RefKind.PERSON:
         roles.recipient |= prep in (None, "to", "for", "towards", "toward", "with")
         roles.handed_to |= prep in ("to", "towards", "toward")
@@ -347,10 +350,10 @@ def _lift(roles: Roles, verb: str) -> list[G.Request]:
     things = _objects(roles.themes)
     if not things:
         raise TranslationError(f"could not tell what to {verb}")
-    if roles.hands == () and len(things) == 2:  # "one in each hand": the left first
-        return [G.Lift(things[0], ("left",)), G.Lift(things[1], ("right",))]
-    weak = verb in W.GRASP_VERBS and roles.hands is None
-    return [G.Lift(t, roles.hands or None, weak) for t in things]
+    if roles.hands == () and not roles.pair and len(things) == 2:  # "one in each hand"
+        return [G.Lift(t, None, each=True) for t in things]
+    weak = verb in W.GRASP_VERBS and roles.hands is None and not roles.pair
+    return [G.Lift(t, roles.hands or None, weak, pair=roles.pair) for t in things]
 
 
 def _put(roles: Roles, sw: SceneWords, verb: str) -> list[G.Request]:

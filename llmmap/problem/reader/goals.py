@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import product
 
 from llmmap.errors import TranslationError
 from llmmap.pddl.model import Atom
@@ -17,8 +18,6 @@ from llmmap.problem.initial_state import spot_name
 from llmmap.problem.reader.references import SceneWords, listing
 from llmmap.problem.reader.towers import Pile, said
 from llmmap.scene.model import PointKind
-
-BOTH = ("left", "right")
 
 
 @dataclass(frozen=True)
@@ -72,6 +71,8 @@ class Lift:
     # "take the blue cup": held only if nothing else is asked of it ("take the blue cup and
     # pour it into the yellow one" pours, and leaves nothing held)
     weak: bool = False
+    pair: bool = False  # "with both hands": the two hands that can hold it together
+    each: bool = False  # "one in each hand": things in different hands, each its side's
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,10 @@ _ORDER = (Fill, PutIn, Tower, PutOn, PutAt, PutBack, ToArea, Serve, Lift)
 
 
 def goal_atoms(requests: Sequence[Request], sw: SceneWords) -> tuple[Atom, ...]:
+    each = [r for r in requests if isinstance(r, Lift) and r.each]
+    if each:
+        chosen = iter(_each_hand(each, sw))
+        requests = [next(chosen) if r in each else r for r in requests]
     requests = _settled(_later_wins(requests, sw))
     fills = _complete_fills([r for r in requests if isinstance(r, Fill)], sw)
     atoms: list[Atom] = []
@@ -212,9 +217,14 @@ def _atoms(r: Request, sw: SceneWords) -> list[Atom]:
         bulky = sw.obj(r.thing).bulky
         return [at] if r.pushed or bulky else [at, Atom("is_free", (r.thing,))]
     if isinstance(r, Serve):
-        at = Atom("object_at_point", (r.thing, _serve_point(sw)))
-        return [at, *_lifting(r.thing, BOTH)] if sw.obj(r.thing).bulky else [at]
+        point = _serve_point(sw)
+        at = Atom("object_at_point", (r.thing, point))
+        if not sw.obj(r.thing).bulky:
+            return [at]
+        return [at, *_lifting(r.thing, _serving_pair(r.thing, point, sw))]
     assert isinstance(r, Lift)
+    if r.pair:
+        return _lifting(r.thing, sw.cell.pair_for(sw.area[r.thing], f"the {said(r.thing)}"))
     return _lifting(r.thing, r.hands or _lifting_hands(r.thing, sw))
 
 
@@ -230,10 +240,30 @@ def _lifting(thing: str, hands: Sequence[str]) -> list[Atom]:
 
 
 def _lifting_hands(thing: str, sw: SceneWords) -> tuple[str, ...]:
-    """Bulky things take both hands; others the hand of their side (the left in the middle)."""
+    """Bulky things take two hands; others the hand of their side: the first in the cell's
+    order that reaches the thing (on NICOL the left in the middle)."""
     if sw.obj(thing).bulky:
-        return BOTH
-    return ("right",) if sw.area[thing] == "right_area" else ("left",)
+        return sw.cell.pair_for(sw.area[thing], f"the {said(thing)}")
+    return (sw.cell.first_reaching(sw.area[thing]),)
+
+
+def _serving_pair(thing: str, point: str, sw: SceneWords) -> tuple[str, ...]:
+    """A bulky thing is held out at the serve point by two hands that both reach it there."""
+    return sw.cell.pair_for(sw.area[point], f"the {said(thing)} at the serve point")
+
+
+def _each_hand(lifts: Sequence[Lift], sw: SceneWords) -> list[Lift]:
+    """'One in each hand': on two hands the first thing in the first hand; on more, each
+    in the hand of its side, which must differ."""
+    hands = sw.cell.hand_names
+    if len(hands) == 2 and len(lifts) == 2:
+        return [Lift(r.thing, (h,)) for r, h in zip(lifts, hands, strict=True)]
+    reaching = [sw.scene.robot_cell.hands_reaching(sw.area[r.thing]) for r in lifts]
+    for hands_chosen in product(*reaching):  # in cell order: the first that gives each its own
+        if len(set(hands_chosen)) == len(hands_chosen):
+            return [Lift(r.thing, (h,)) for r, h in zip(lifts, hands_chosen, strict=True)]
+    things = listing([said(r.thing) for r in lifts])
+    raise TranslationError(f"'each hand' for the {things}: no hand of its own reaches each")
 
 
 def _serve_point(sw: SceneWords, required: bool = True) -> str | None:

@@ -16,6 +16,7 @@ from enum import StrEnum
 from llmmap.errors import TranslationError
 from llmmap.problem.initial_state import spot_name
 from llmmap.problem.reader import words as W
+from llmmap.problem.reader.cell_words import HAND_NOUNS, CellWords
 from llmmap.scene.model import PointKind, Scene, SceneObject, ScenePoint
 from llmmap.scene.recognizer import recognize
 
@@ -39,6 +40,9 @@ class Ref:
     plural: bool = False
     pronoun: bool = False  # said as "it" or "them"
     count: int | None = None  # how many the words said ("two blocks"), if they said
+    # AREA: where a thing said to be there may be ("on the left": every area on that side)
+    region: tuple[str, ...] = ()
+    pair: bool = False  # HANDS: "both hands", the two that can hold the thing together
 
     def check_count(self) -> None:
         """'Put two blocks on the tray' where the scene has four: say which."""
@@ -73,7 +77,10 @@ class SceneWords:
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
         layout = recognize(scene)
-        self.area = {r.name: r.area.pddl_name for r in layout.items}
+        self.area = {r.name: r.area_name for r in layout.items}
+        self.cell = CellWords(scene.robot_cell)
+        # The paper's hands keep the reader's own words for them ("in your right", "both").
+        self.left_right_hands = self.cell.hand_names == ("left", "right")
         self.colours = W.COLOURS | {o.color for o in scene.objects if o.color}
         self.nouns = {o.name: object_nouns(o) for o in scene.objects}
         self.all_nouns = frozenset().union(*self.nouns.values()) if self.nouns else frozenset()
@@ -120,9 +127,11 @@ def known_words(scene: Scene, sw: SceneWords) -> frozenset[str]:
         *W.POINT_KIND_WORDS.values(),
         W.AREA_WORDS,
         W.HAND_WORDS,
+        W.DIRECTION_WORDS,
         W.PRONOUNS,
     )
     vocab |= {"hand", "hands", "arm", "arms", "its", "where", "was", "started", "original"}
+    vocab |= sw.cell.words
     for o in scene.objects:
         vocab |= {o.name, *o.name.split("_"), *sw.nouns[o.name], o.color or ""}
     vocab |= {plural for noun in list(vocab) for plural in (noun + "s", noun + "es")}
@@ -195,14 +204,17 @@ Match = tuple[Ref, int] | None
 
 
 def _match(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
-    for matcher in (_hands, _person, _home, _water, _pronoun):
+    found = _hands(words, i) if sw.left_right_hands else _cell_hands(words, i, sw)
+    if found:
+        return found
+    for matcher in (_person, _home, _water, _pronoun):
         found = matcher(words, i)
         if found:
             return found
     found = _other_side(words, i, sw, named) or _object(words, i, sw, named)
     if found:
         return found
-    point, area = _point(words, i, sw), _area(words, i)
+    point, area = _point(words, i, sw), _area(words, i, sw)
     if point and (area is None or point[1] > area[1]):
         return point
     return area
@@ -237,6 +249,73 @@ def _hands(words: Sequence[str], i: int) -> Match:
     if singular(_at(words, j + 2), W.THING_NOUNS | W.GENERIC_NOUNS | {"one"}):
         return None  # "the right-hand cup" is the cup on the right
     return Ref(RefKind.HANDS, hands, tuple(words[i : j + 2])), j + 2
+
+
+_POSSESSIVES = W.word_set("the his her its their your my one")
+
+
+def _cell_hands(words: Sequence[str], i: int, sw: SceneWords) -> Match:
+    """The hands of any cell: 'with hand left2', 'the left robot's right hand', 'the middle
+    arm', 'the left and middle arms', 'the right robot's hands', 'both hands'."""
+    cell = sw.cell
+    lead = _at(words, i) in ("with", "using", "in", "by")
+    j = _skip(words, i + 1 if lead else i, _POSSESSIVES)
+    if _at(words, j) in ("each", "either") and _at(words, j + 1) in HAND_NOUNS:
+        return Ref(RefKind.HANDS, (), tuple(words[i : j + 2])), j + 2  # each its own side's
+    if _at(words, j) in ("both", "two", "2"):
+        k = j + 1
+        if _at(words, k) in ("hands", "arms", "handed"):
+            group = cell.hands_at(words, k)  # "both hands of the left robot"
+            if group:
+                return Ref(RefKind.HANDS, group[0], tuple(words[i : group[1]])), group[1]
+            return Ref(RefKind.HANDS, (), tuple(words[i : k + 1]), pair=True), k + 1
+        group = cell.hands_at(words, _skip(words, k, W.word_set("of the")))
+        if group is None or len(group[0]) < 2:
+            return None
+        return Ref(RefKind.HANDS, group[0], tuple(words[i : group[1]])), group[1]
+    both = _two_hands(words, j, cell)
+    if both:
+        return Ref(RefKind.HANDS, both[0], tuple(words[i : both[1]])), both[1]
+    found = cell.hands_at(words, j)
+    if found is None:
+        _refuse_unknown_hand(words, j, cell)
+        return None
+    hands, end = found
+    said = tuple(words[j:end])
+    if said in cell.group_phrases:
+        if not lead and said[-1] not in ("hands", "arms"):
+            return None  # "the left robot" is whose hands, said with 'with' or 'by'
+        return Ref(RefKind.HANDS, hands, tuple(words[i:end])), end
+    if len(said) == 1 and not lead and _at(words, i) != "the":
+        return None  # a hand's bare name ("left2") is a hand after 'with' or 'the'
+    if singular(_at(words, end), W.THING_NOUNS | W.GENERIC_NOUNS | {"one", "side"}):
+        return None  # "the right-hand cup", "the left hand side"
+    return Ref(RefKind.HANDS, cell.one_hand(hands, " ".join(said)), tuple(words[i:end])), end
+
+
+_HAND_PLACES = W.word_set("left right middle centre center first second third fourth outer inner")
+
+
+def _refuse_unknown_hand(words: Sequence[str], j: int, cell: CellWords) -> None:
+    """'with the middle hand' on a cell without one: say which hands the cell has."""
+    if _at(words, j) in _HAND_PLACES and _at(words, j + 1) in (*HAND_NOUNS, "hands", "arms"):
+        hands = ", ".join(cell.spoken(h) for h in cell.hand_names)
+        said = " ".join(words[j : j + 2])
+        raise TranslationError(f"'{said}': the robot has no such hand; its hands are {hands}")
+
+
+def _two_hands(words: Sequence[str], j: int, cell: CellWords) -> tuple[tuple[str, ...], int] | None:
+    """'the left and middle arms': two hands said by what their names or labels start with."""
+    if _at(words, j + 1) != "and" or _at(words, j + 3) not in ("hands", "arms"):
+        return None
+    noun = words[j + 3][:-1]
+    hands: list[str] = []
+    for word in (words[j], words[j + 2]):
+        found = cell.hand_phrases.get((word, noun))
+        if found is None:
+            return None
+        hands += cell.one_hand(found, f"{word} {noun}")
+    return tuple(dict.fromkeys(hands)), j + 4
 
 
 def _person(words: Sequence[str], i: int) -> Match:
@@ -302,53 +381,62 @@ def _pronoun(words: Sequence[str], i: int) -> Match:
     return None
 
 
-_OPPOSITE = {"left_area": "right_area", "right_area": "left_area"}
-_DIRECTIONS = {
-    "leftwards": "left_area",
-    "leftward": "left_area",
-    "rightwards": "right_area",
-    "rightward": "right_area",
-}
-
-
 def _other_side(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match:
     """'move the red block to the other side (of the table)': the side it is not on."""
     j = _skip(words, i, W.word_set("the"))
     if _at(words, j) not in ("other", "opposite") or _at(words, j + 1) not in W.SIDE_WORDS:
         return None
     end = j + 2 + 3 * (words[j + 2 : j + 5] == ["of", "the", "table"])
-    if not named.names or sw.area[named.names[-1]] not in _OPPOSITE:
+    where = sw.area[named.names[-1]] if named.names else None
+    area = sw.cell.opposite(where) if where else None
+    if area is None:
         raise TranslationError(
             f"'{' '.join(words[i:end])}': say which side (the thing named last is in the middle)"
         )
-    area = _OPPOSITE[sw.area[named.names[-1]]]
-    return Ref(RefKind.AREA, (area,), tuple(words[i:end])), end
+    return _area_ref(area, words[i:end], sw), end
 
 
-def _area(words: Sequence[str], i: int) -> Match:
-    """'the left', 'the right side', 'the middle of the table', 'left_area', 'leftwards',
-    'move it left'."""
-    if _at(words, i) in ("left_area", "right_area", "overlap_area"):
-        return Ref(RefKind.AREA, (words[i],), (words[i],)), i + 1
-    if _at(words, i) in _DIRECTIONS:
-        return Ref(RefKind.AREA, (_DIRECTIONS[words[i]],), (words[i],)), i + 1
+def _area_ref(area: str, said: Sequence[str], sw: SceneWords, exact: bool = False) -> Ref:
+    """An area; as where a thing is, a side word covers the areas on that side."""
+    region = (area,) if exact else sw.cell.side(area)
+    return Ref(RefKind.AREA, (area,), tuple(said), region=region)
+
+
+def _area(words: Sequence[str], i: int, sw: SceneWords) -> Match:
+    """'the left', 'the right side', 'the middle of the table', 'the left overlap area',
+    'leftwards', 'move it left'."""
+    if _at(words, i) in sw.cell.areas:
+        return _area_ref(words[i], words[i : i + 1], sw, exact=True), i + 1
+    if _at(words, i) in W.DIRECTION_WORDS:
+        return _area_ref(sw.cell.end_area(words[i]) or "", words[i : i + 1], sw), i + 1
     bare = _at(words, i) in ("left", "right") and not _at(words, i + 1).isalpha()
     if bare and i > 0 and words[i - 1] not in ("the", "your", "his", "her", "its", "my"):
-        return Ref(RefKind.AREA, (W.AREA_WORDS[words[i]],), (words[i],)), i + 1  # "move it left"
+        area = sw.cell.end_area(words[i]) or ""
+        return _area_ref(area, words[i : i + 1], sw), i + 1  # "move it left"
     j = i + 1 if _at(words, i) == "the" else i
-    area = W.AREA_WORDS.get(_at(words, j))
-    if area is None:
+    found = sw.cell.area_at(words, j)
+    if found is None:
+        _refuse_ambiguous_area(words, i, j, sw)
         return None
-    k = j + 1
+    area, k = found
+    exact = _at(words, k) in ("area", "zone", "region", "section") or k > j + 1
     if _at(words, k) in W.SIDE_WORDS:
         k += 1
     elif words[k : k + 2] == ["hand", "side"]:
         k += 2
-    elif j == i or _at(words, k) in ("hand", "hands", "arm"):
+    elif (j == i or _at(words, k) in ("hand", "hands", "arm")) and k == j + 1:
         return None  # "left" alone is a hand or a direction, not an area
     if words[k : k + 3] == ["of", "the", "table"]:
         k += 3
-    return Ref(RefKind.AREA, (area,), tuple(words[i:k])), k
+    return _area_ref(area, words[i:k], sw, exact), k
+
+
+def _refuse_ambiguous_area(words: Sequence[str], i: int, j: int, sw: SceneWords) -> None:
+    """'the overlap area' on a cell with two overlaps: say which areas it could mean."""
+    could = sw.cell.ambiguous_area(_at(words, j))
+    if len(could) > 1 and _at(words, j + 1) in W.SIDE_WORDS:
+        said = " ".join(words[i : j + 2])
+        raise TranslationError(f"'{said}' could mean {listing(could, 'or')}; say which")
 
 
 def _point(words: Sequence[str], i: int, sw: SceneWords) -> Match:
@@ -442,7 +530,7 @@ def _in_front(words: Sequence[str], i: int, k: int, sw: SceneWords) -> Match:
 class _Phrase:
     start: int
     colour: str | None = None
-    side: str | None = None  # "the left cup"
+    side: tuple[str, ...] = ()  # "the left cup": the areas of that side
     other: bool = False
     plural: bool = False
     head: str = ""
@@ -466,7 +554,7 @@ def _object(words: Sequence[str], i: int, sw: SceneWords, named: Named) -> Match
     if word in _REST and j > i:
         return _rest(words, i, j + 1, sw, named)
     noun = singular(word, sw.all_nouns | W.GENERIC_NOUNS)
-    if noun is None and word in ("one", "ones") and _one_is_said(words, j + 1, ph):
+    if noun is None and word in ("one", "ones") and _one_is_said(words, j + 1, ph, sw):
         noun = "one"
     compound = singular(_at(words, j + 1), sw.all_nouns)
     if noun is not None and noun != "one" and compound is not None:
@@ -519,11 +607,11 @@ def _rest(words: Sequence[str], i: int, end: int, sw: SceneWords, named: Named) 
     return Ref(RefKind.OBJECT, names, tuple(words[i:end]), plural=True), end
 
 
-def _one_is_said(words: Sequence[str], after: int, ph: _Phrase) -> bool:
+def _one_is_said(words: Sequence[str], after: int, ph: _Phrase, sw: SceneWords) -> bool:
     """'the blue one', 'the empty one', 'the one in the middle', 'the one with water'."""
     if ph.colour or ph.other or ph.side or ph.water is not None or ph.size:
         return True
-    return _area_after(words, after) is not None or _water_after(words, after) is not None
+    return _area_after(words, after, sw) is not None or _water_after(words, after) is not None
 
 
 def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int:
@@ -536,10 +624,13 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
         elif w in ("remaining", "leftover"):
             ph.other = ph.plural = True
         elif w in ("left", "right", "middle") and _names_thing(words, j + 1, sw):
-            ph.side = W.AREA_WORDS[w]
+            area = sw.cell.area_phrases.get((w,))
+            if area is None:
+                raise TranslationError(f"'{w}': this cell has no {w} area; say which area")
+            ph.side = sw.cell.side(area)
             j += 1 if _at(words, j + 1) in ("hand", "most") else 0  # "the right-hand cup"
-        elif w in _SIDE_MOST:
-            ph.side = _SIDE_MOST[w]
+        elif w in _SIDE_MOST and sw.cell.end_area(w):
+            ph.side = sw.cell.side(sw.cell.end_area(w) or "")
         elif w in _WATER_ADJECTIVES:
             ph.water = _WATER_ADJECTIVES[w]
         elif w in _SIZES:
@@ -553,7 +644,7 @@ def _modifiers(words: Sequence[str], j: int, sw: SceneWords, ph: _Phrase) -> int
 
 
 _NUMBERS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
-_SIDE_MOST = {"leftmost": "left_area", "rightmost": "right_area", "central": "overlap_area"}
+_SIDE_MOST = W.word_set("leftmost rightmost central")
 _WATER_ADJECTIVES = {"full": True, "filled": True, "wet": True, "empty": False, "dry": False}
 _SIZES = {
     **dict.fromkeys(("big", "large", "huge", "bigger", "larger", "biggest", "largest"), "big"),
@@ -585,12 +676,12 @@ def _candidates(
         wet, end = water
         names = tuple(n for n in names if _is_wet(sw.obj(n), wet))
         text = " ".join(words[_first_content(words, ph.start, end) : end])
-    qualified = _area_after(words, end) if len(names) > 1 else None
+    qualified = _area_after(words, end, sw) if len(names) > 1 else None
     if qualified and ph.plural and _at(words, qualified[1]) not in W.DESTINATION_PREPS:
         qualified = None  # "put the cups on the left": where to, unless a place follows
     if qualified:
-        area, end = qualified
-        names = tuple(n for n in names if sw.area[n] == area)
+        region, end = qualified
+        names = tuple(n for n in names if sw.area[n] in region)
         text = " ".join(words[_first_content(words, ph.start, end) : end])
     if not names:
         raise _missing(text, ph.head, sw)
@@ -619,7 +710,7 @@ def _fitting(sw: SceneWords, ph: _Phrase, text: str, named: Named) -> list[Scene
     elif ph.other:
         objects = _other(objects, named)
     if ph.side:
-        objects = [o for o in objects if sw.area[o.name] == ph.side]
+        objects = [o for o in objects if sw.area[o.name] in ph.side]
     if ph.water is not None:
         objects = [o for o in objects if _is_wet(o, ph.water)]
     if ph.head == "one" and mentioned:  # "the blue one": of the kind just named, if any
@@ -679,15 +770,17 @@ def _fills(words: Sequence[str], start: int) -> bool:
 _RELATIVE = W.word_set("that which is are s sits sitting stands standing lies lying located")
 
 
-def _area_after(words: Sequence[str], end: int) -> tuple[str, int] | None:
+def _area_after(
+    words: Sequence[str], end: int, sw: SceneWords
+) -> tuple[tuple[str, ...], int] | None:
     """'on the left', 'in the middle', 'from the right side', 'that is on the left' right
     after a noun."""
     if _at(words, end) in ("that", "which", "sitting", "standing", "lying", "located"):
         end = _skip(words, end, _RELATIVE)
     if _at(words, end) not in ("on", "in", "at", "from"):
         return None
-    found = _area(words, end + 1)
-    return (found[0].names[0], found[1]) if found else None
+    found = _area(words, end + 1, sw)
+    return (found[0].region, found[1]) if found else None
 
 
 def _missing(text: str, noun: str, sw: SceneWords) -> TranslationError:

@@ -184,6 +184,8 @@ def _place_piece(
         out.append(_ellipsis(out[-1], piece))
     elif verbs_of(piece) or not out or sentence_start:
         out.append(piece)
+    elif all(isinstance(r, Ref) and r.kind is RefKind.HANDS for r in piece):
+        out[-1] += [*joiner, *piece]  # "with the middle arm and the right arm": more hands
     elif (
         verbs_of(out[-1])
         and _has_destination(out[-1])

@@ -65,6 +65,7 @@ AREA_WORDS = {
     "overlap": "overlap_area",
 }
 SIDE_WORDS = word_set("area side half part zone region section")
+DIRECTION_WORDS = word_set("leftwards leftward rightwards rightward")
 HAND_WORDS = {"left": ("left",), "right": ("right",), "both": ("left", "right")}
 
 # Verbs, by the skill they ask for.  The destination decides what a "put" means.
