@@ -15,13 +15,15 @@ import pytest
 
 from llmmap.domain import bimanual_domain
 from llmmap.execute.ground_truth import ground_truth, validate
+from llmmap.formats import read_scene
 from llmmap.pddl.check import check_problem
 from llmmap.pddl.model import Problem
 from llmmap.pddl.parser import parse_goal
-from llmmap.pipeline import DEFAULT_PLANNER
+from llmmap.pipeline import DEFAULT_PLANNER, custom_task
 from llmmap.plan.parallel import DEFAULT_MODE, ParallelRule
 from llmmap.plan.planners import get_planner
 from llmmap.problem.initial_state import initial_atoms, scene_objects
+from llmmap.scene.model import Scene
 from llmmap.tasks.model import Task
 from llmmap.tasks.registry import FAMILIES, generate
 
@@ -38,6 +40,15 @@ def load_rows(path: Path) -> list[dict]:
 
 
 SETS = {"dev": load_rows(DEVELOPMENT), "heldout": load_rows(HELD_OUT)}
+# Sentences about scenes on the dual-nicol and three-arm cells (issue 11), written before the
+# reader learnt those cells' hands and areas: {"scene", "sentence", "goal", "kind"}, the scene
+# a file fixtures/scenes/NAME.json.
+CELLS = FIXTURES / "paraphrases_nhands.jsonl"
+CELL_ROWS = load_rows(CELLS)
+
+
+def cell_scene(row: dict) -> Scene:
+    return read_scene(FIXTURES / "scenes" / f"{row['scene']}.json")
 ROWS = [row for rows in SETS.values() for row in rows]
 IDS = [
     f"{name}{i + 1}-{row['task']}-{row['seed']}-{row['kind']}"
@@ -94,3 +105,24 @@ def test_expected_goal_is_reachable_with_the_default_planner(row):
     plan = get_planner(DEFAULT_PLANNER).solve(domain, problem, 60, rule)
     report = validate(task, plan)
     assert report.success, f"{row['sentence']!r}: {report.failure}"
+
+
+def cell_task(row: dict) -> Task:
+    return custom_task(cell_scene(row), row["sentence"], parse_goal(row["goal"]))
+
+
+def test_the_cell_sentences_cover_both_cells_and_are_not_repeated():
+    assert {row["scene"] for row in CELL_ROWS} == {"dual_nicol", "three_arm"}
+    assert {cell_scene(row).robot_cell.name for row in CELL_ROWS} == {"dual-nicol", "three-arm"}
+    assert len({(row["scene"], row["sentence"]) for row in CELL_ROWS}) == len(CELL_ROWS)
+    assert all(row["kind"] in KINDS for row in CELL_ROWS)
+
+
+@pytest.mark.skipif(
+    "left" in bimanual_domain().constants, reason="until the domain's hands are problem objects"
+)
+@pytest.mark.parametrize("row", CELL_ROWS, ids=[r["sentence"][:40] for r in CELL_ROWS])
+def test_expected_cell_goal_is_well_formed_over_its_scene(row):
+    assert set(row) == {"scene", "sentence", "goal", "kind"}
+    truth = ground_truth(cell_task(row))  # names and types against the scene and its cell
+    assert not set(truth.goal) <= truth.init, "the goal already holds: nothing to do"

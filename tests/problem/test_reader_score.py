@@ -10,15 +10,16 @@ from llmmap.errors import LlmmapError
 from llmmap.pddl.parser import parse_goal
 from llmmap.problem.translator import translate_goal
 from llmmap.tasks.registry import generate
-from tests.problem.test_paraphrases import SETS
+from tests.problem.test_paraphrases import CELL_ROWS, SETS, cell_scene
 
 TARGET = 0.95
 
 
 def misread(row: dict) -> str | None:
     """Return why the reader got the sentence wrong, or None when it read the expected goal."""
+    scene = cell_scene(row) if "scene" in row else generate(row["task"], row["seed"]).scene
     try:
-        got = set(translate_goal(generate(row["task"], row["seed"]).scene, row["sentence"]))
+        got = set(translate_goal(scene, row["sentence"]))
     except LlmmapError as e:
         return f"{row['sentence']!r}: refused: {e}"
     expected = set(parse_goal(row["goal"]))
@@ -29,8 +30,8 @@ def misread(row: dict) -> str | None:
     )
 
 
-@pytest.mark.parametrize("name", SETS)
+@pytest.mark.parametrize("name", [*SETS, "cells"])
 def test_the_reader_reads_at_least_95_percent(name):
-    rows = SETS[name]
+    rows = {**SETS, "cells": CELL_ROWS}[name]
     misses = [why for row in rows if (why := misread(row))]
     assert 1 - len(misses) / len(rows) >= TARGET, "\n".join(misses)
