@@ -99,12 +99,12 @@ class LlmDirectPlanner:
             "direct_task.txt",
             knowledge=prompts.knowledge(scene),
             domain=domain_text().strip(),
-            examples="\n\n".join(shown),
+            examples=prompts.examples_text(scene, shown),
             scene=self.describe(scene, recognize(scene)).strip(),
             instruction=instruction.strip(),
             format=self._format(),
         )
-        return (system(prompts.text("system.txt").strip()), user(task))
+        return (system(prompts.system_text(scene)), user(task))
 
     def request(self, messages: Sequence[Message], scene: Scene, attempt: int) -> ChatRequest:
         constraint = None

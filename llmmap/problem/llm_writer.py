@@ -128,7 +128,7 @@ class LlmProblemWriter:
         layout = recognize(scene)
         values = {
             "knowledge": prompts.knowledge(scene),
-            "examples": self._examples(),
+            "examples": prompts.examples_text(scene, self._examples()),
             "scene": self.describe(scene, layout).strip(),
             "instruction": instruction.strip(),
             "format": self._format(),
@@ -141,7 +141,7 @@ class LlmProblemWriter:
             task = prompts.fill(
                 "problem_task.txt", domain=domain_text().strip(), name=problem_name, **values
             )
-        return (system(prompts.text("system.txt").strip()), user(task))
+        return (system(prompts.system_text(scene)), user(task))
 
     def request(
         self, messages: Sequence[Message], scene: Scene, problem_name: str, attempt: int
@@ -236,7 +236,7 @@ class LlmProblemWriter:
         encoding = "json" if self.kind == ConstraintKind.JSON else "pddl"
         return prompts.text(f"format_{self.mode.value}_{encoding}.txt").strip()
 
-    def _examples(self) -> str:
+    def _examples(self) -> list[str]:
         shown = []
         for number, example in enumerate(prompts.examples(), 1):
             layout = recognize(example.scene)
@@ -251,7 +251,7 @@ class LlmProblemWriter:
                     answer=self._answer(problem),
                 )
             )
-        return "\n\n".join(shown)
+        return shown
 
     def _answer(self, problem: Problem) -> str:
         """Return how a correct answer for the problem looks in this mode and encoding."""

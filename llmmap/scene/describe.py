@@ -24,7 +24,7 @@ def describe_scene(scene: Scene, layout: SceneLayout) -> str:
     """Return every object, point and the human with its area, one line each."""
     cell = scene.robot_cell
     lines = ["Areas:", *(f"- {a}: {area_text(cell, a)}" for a in cell.area_names)]
-    lines += ["Objects:", *(_object_line(o, layout) for o in scene.objects)]
+    lines += ["Objects:", *(_object_line(o, layout, cell) for o in scene.objects)]
     lines += ["Points:", *(_point_line(p, layout) for p in scene.points)]
     lines.append(f"Human: stands in front of {area_text(cell, layout.human_area_name)}.")
     straddling = layout.straddling
@@ -36,15 +36,16 @@ def describe_scene(scene: Scene, layout: SceneLayout) -> str:
     return "\n".join(lines)
 
 
-def _object_line(o: SceneObject, layout: SceneLayout) -> str:
+def _object_line(o: SceneObject, layout: SceneLayout, cell: Cell) -> str:
     what = " ".join(filter(None, (o.color, o.kind)))
     if o.label:
         what += f" ({o.label})"
+    two = "both" if len(cell.hands) == 2 else "two hands at once"
     affords = [
         name
         for name, on in (
             ("graspable", o.graspable),
-            ("bulky: pushed by one hand, lifted by both", o.bulky),
+            (f"bulky: pushed by one hand, lifted by {two}", o.bulky),
             ("container", o.container),
             ("has water", o.has_water),
         )

@@ -43,21 +43,49 @@ def knowledge(scene: Scene) -> str:
 
 
 def cell_text(scene: Scene) -> str:
-    """The scene's hands and areas, and which hand reaches which area, in two or three sentences."""
+    """The scene's hands (with how a person calls them) and areas, which hand reaches which
+    area, and where hands meet, in a few sentences; NICOL's read as they always have."""
     cell = scene.robot_cell
     hands, areas = cell.hand_names, cell.area_names
+    named = [f"{h.name} ({h.label})" if h.label else h.name for h in cell.hands]
     text = (
-        f"The robot has {_count(len(hands), 'hand')}, {_and(hands)} (constants of the domain: "
+        f"The robot has {_count(len(hands), 'hand')}, {_and(named)} (constants of the domain: "
         f"never declare them). The table is cut into {_count(len(areas), 'area')}, from the "
         f"robot's left to its right: {_and(areas)}."
     )
     reach = "; ".join(f"the {h.name} hand reaches {_and(h.reaches)}" for h in cell.hands)
     text += f" {reach[0].upper()}{reach[1:]}."
     shared = [a for a in areas if len(cell.hands_reaching(a)) > 1]
-    if shared:
-        meet = _and(shared, "or")
-        return text + f" Hands meet only in {meet}, where one hands a thing to another."
-    return text + " No area is reached by two hands, so nothing can be handed over."
+    if not shared:
+        return text + " No area is reached by two hands, so nothing can be handed over."
+    handing = "where one hands a thing to another"
+    if len(hands) == 2:
+        return text + f" Hands meet only in {_and(shared, 'or')}, {handing}."
+    meet = _and([f"{a} ({_and(cell.hands_reaching(a))})" for a in shared])
+    return text + (
+        f" Hands meet only in {meet}, {handing}. Two hands that both "
+        "reach a thing's area can hold it together: a bulky thing is lifted, and handed to the "
+        "person, by such a pair, (lifting OBJ HAND) for each of the two."
+    )
+
+
+def examples_text(scene: Scene, shown: list[str]) -> str:
+    """The worked examples; they are on NICOL, which a scene on another robot is told."""
+    text = "\n\n".join(shown)
+    if scene.robot_cell.hand_names == ("left", "right"):
+        return text
+    note = (
+        "The examples below are on another robot, NICOL, with two hands (left and right) and "
+        "three areas; in your task use the hands and areas of your scene's robot."
+    )
+    return f"{note}\n\n{text}"
+
+
+def system_text(scene: Scene) -> str:
+    """The system message: what the model does, for this scene's robot."""
+    n = len(scene.robot_cell.hands)
+    robot = "a two-armed robot" if n == 2 else f"a robot with {_count(n, 'arm')}"
+    return fill("system.txt", robot=robot)
 
 
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
