@@ -128,7 +128,7 @@ class _Namer:
             spot_name(o.name): f"the start place of {object_words(o)}" for o in scene.objects
         }
         self.words |= {a.name: a.label for a in cell.areas}
-        self.words |= {h: f"the {h} hand" for h in cell.hand_names}
+        self.words |= {h.name: h.spoken for h in cell.hands}
 
     def __call__(self, name: str) -> str:
         return self.words.get(name, name)

@@ -1,9 +1,12 @@
 """Instructions checked before any writer sees them; --goal checked against the scene; any goal
 said back in the scene's words."""
 
+from pathlib import Path
+
 import pytest
 
 from llmmap.errors import InputError
+from llmmap.formats import read_scene
 from llmmap.pddl.model import Atom
 from llmmap.pddl.parser import parse_goal
 from llmmap.problem.goal import check_instruction, goal_in_words, read_goal
@@ -89,3 +92,12 @@ def test_both_hands_lifting_one_thing_is_one_line_and_fruit_is_in_the_bowl():
         "red_block rests on the apple",  # not in the scene: said by its name
     )
     assert goal_in_words(SERVEFRUIT, goal)[4] == "the apple is back where it started"
+
+
+def test_the_goal_in_words_calls_hands_of_other_cells_by_their_labels():
+    scene = read_scene(Path(__file__).parent / "fixtures" / "scenes" / "dual_nicol.json")
+    goal = parse_goal("(and (lifting bowl right1) (lifting bowl left2) (lifting apple left1))")
+    assert goal_in_words(scene, goal) == (
+        "the bowl is held up by the left robot's right hand and the right robot's left hand",
+        "the apple is held up by the left robot's left hand",
+    )
