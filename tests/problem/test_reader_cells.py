@@ -30,6 +30,7 @@ from llmmap.scene.model import (
     SceneObject,
     ScenePoint,
 )
+from llmmap.tasks.registry import generate
 
 
 def thing(name: str, kind: str, y: float, **affords) -> SceneObject:
@@ -56,6 +57,7 @@ def on_cell(name: str, objects, points, human_y: float) -> Scene:
 
 SERVE = "the serve point in front of the person"
 SCENES = {
+    "nicol": generate("servefruit", 2).scene,
     "dual": on_cell(
         "dual-nicol",
         (
@@ -134,6 +136,18 @@ CASES = [
         "three",
         "lift the bowl with the middle arm and the right arm",
         "(lifting bowl middle) (lifting bowl right)",
+    ),
+    ("dual", "the left robot should hold the bowl", "(lifting bowl left1) (lifting bowl right1)"),
+    ("dual", "have the right robot lift the bowl", "(lifting bowl left2) (lifting bowl right2)"),
+    (
+        "dual",
+        "hold the green block with hands right1 and left2",
+        "(lifting green_block right1) (lifting green_block left2)",
+    ),
+    (
+        "nicol",
+        "lift the bowl with the left and right hands",
+        "(lifting bowl left) (lifting bowl right)",
     ),
     # "both hands", and what a bulky thing takes: the pair that can
     ("dual", "lift the bowl with both hands", "(lifting bowl right1) (lifting bowl left2)"),

@@ -236,6 +236,8 @@ def _hands(words: Sequence[str], i: int) -> Match:
     j = _skip(words, j, W.word_set("the his her its their your my one"))
     which = _at(words, j)
     hands = W.HAND_WORDS.get(which) or (("left", "right") if which in ("two", "2") else None)
+    if {which, _at(words, j + 2)} == {"left", "right"} and _at(words, j + 1) == "and":
+        j, hands = j + 2, ("left", "right")  # "with the left and right hands"
     noun = _at(words, j + 1)
     if which in ("each", "either") and noun in ("hand", "arm"):
         return Ref(RefKind.HANDS, (), tuple(words[i : j + 2])), j + 2  # each its own side's
@@ -283,16 +285,16 @@ def _cell_hands(words: Sequence[str], i: int, sw: SceneWords) -> Match:
     hands, end = found
     said = tuple(words[j:end])
     if said in cell.group_phrases:
-        if not lead and said[-1] not in ("hands", "arms"):
+        acts = _at(words, end) in W.VERBS | _MODALS  # "the left robot should hold the bowl"
+        if not (lead or acts) and said[-1] not in ("hands", "arms"):
             return None  # "the left robot" is whose hands, said with 'with' or 'by'
         return Ref(RefKind.HANDS, hands, tuple(words[i:end])), end
-    if len(said) == 1 and not lead and _at(words, i) != "the":
-        return None  # a hand's bare name ("left2") is a hand after 'with' or 'the'
     if singular(_at(words, end), W.THING_NOUNS | W.GENERIC_NOUNS | {"one", "side"}):
         return None  # "the right-hand cup", "the left hand side"
     return Ref(RefKind.HANDS, cell.one_hand(hands, " ".join(said)), tuple(words[i:end])), end
 
 
+_MODALS = W.word_set("should must will can could shall may")
 _HAND_PLACES = W.word_set("left right middle centre center first second third fourth outer inner")
 
 
@@ -305,7 +307,11 @@ def _refuse_unknown_hand(words: Sequence[str], j: int, cell: CellWords) -> None:
 
 
 def _two_hands(words: Sequence[str], j: int, cell: CellWords) -> tuple[tuple[str, ...], int] | None:
-    """'the left and middle arms': two hands said by what their names or labels start with."""
+    """'the left and middle arms': two hands said by what their names or labels start with;
+    'hands left1 and right1'."""
+    if _at(words, j) in ("hands", "arms") and _at(words, j + 2) == "and":
+        first, second = (cell.hand_phrases.get((_at(words, k),)) for k in (j + 1, j + 3))
+        return ((*first, *second), j + 4) if first and second else None
     if _at(words, j + 1) != "and" or _at(words, j + 3) not in ("hands", "arms"):
         return None
     noun = words[j + 3][:-1]
