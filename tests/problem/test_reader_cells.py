@@ -15,7 +15,6 @@ Scenes (areas as the recognizer finds them):
 import pytest
 
 from llmmap.errors import TranslationError
-from llmmap.pddl.parser import parse_goal
 from llmmap.problem.reader import translate_goal
 from llmmap.scene.cells import shipped_cell
 from llmmap.scene.model import (
@@ -31,6 +30,7 @@ from llmmap.scene.model import (
     ScenePoint,
 )
 from llmmap.tasks.registry import generate
+from tests.problem.test_reader import goal
 
 
 def thing(name: str, kind: str, y: float, **affords) -> SceneObject:
@@ -99,10 +99,6 @@ SCENES = {
 
 def read(scene: str, text: str) -> list:
     return sorted(translate_goal(SCENES[scene], text))
-
-
-def goal(text: str) -> list:
-    return sorted(parse_goal(f"(and {text})"))
 
 
 CASES = [
