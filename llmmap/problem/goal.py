@@ -109,6 +109,8 @@ def goal_in_words(scene: Scene, goal: Sequence[Atom]) -> tuple[str, ...]:
             by = lifted[thing]
             if len(by) == len(hands) == 2 and set(by) == set(hands):
                 lines.append(f"{words(thing)} is held up by both hands")
+            elif len(by) == 2:  # two of more hands: say which two
+                lines.append(f"{words(thing)} is held up by both {words(by[0])} and {words(by[1])}")
             else:
                 held = " and ".join(words(h) for h in by)
                 lines.append(f"{words(thing)} is held up by {held}")

@@ -98,6 +98,6 @@ def test_the_goal_in_words_calls_hands_of_other_cells_by_their_labels():
     scene = read_scene(Path(__file__).parent / "fixtures" / "scenes" / "dual_nicol.json")
     goal = parse_goal("(and (lifting bowl right1) (lifting bowl left2) (lifting apple left1))")
     assert goal_in_words(scene, goal) == (
-        "the bowl is held up by the left robot's right hand and the right robot's left hand",
+        "the bowl is held up by both the left robot's right hand and the right robot's left hand",
         "the apple is held up by the left robot's left hand",
     )

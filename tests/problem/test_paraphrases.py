@@ -118,9 +118,6 @@ def test_the_cell_sentences_cover_both_cells_and_are_not_repeated():
     assert all(row["kind"] in KINDS for row in CELL_ROWS)
 
 
-@pytest.mark.skipif(
-    "left" in bimanual_domain().constants, reason="until the domain's hands are problem objects"
-)
 @pytest.mark.parametrize("row", CELL_ROWS, ids=[r["sentence"][:40] for r in CELL_ROWS])
 def test_expected_cell_goal_is_well_formed_over_its_scene(row):
     assert set(row) == {"scene", "sentence", "goal", "kind"}

@@ -44,14 +44,15 @@ def knowledge(scene: Scene) -> str:
 
 def cell_text(scene: Scene) -> str:
     """The scene's hands (with how a person calls them) and areas, which hand reaches which
-    area, and where hands meet, in a few sentences; NICOL's read as they always have."""
+    area, and where hands meet, in a few sentences."""
     cell = scene.robot_cell
     hands, areas = cell.hand_names, cell.area_names
     named = [f"{h.name} ({h.label})" if h.label else h.name for h in cell.hands]
+    kind = "objects of type hand; a joint skill names two partners"
+    kind = f"; they are {kind}" if any(h.label for h in cell.hands) else f" ({kind})"
     text = (
-        f"The robot has {_count(len(hands), 'hand')}, {_and(named)} (constants of the domain: "
-        f"never declare them). The table is cut into {_count(len(areas), 'area')}, from the "
-        f"robot's left to its right: {_and(areas)}."
+        f"The robot has {_count(len(hands), 'hand')}, {_and(named)}{kind}. The table is cut "
+        f"into {_count(len(areas), 'area')}, from the robot's left to its right: {_and(areas)}."
     )
     reach = "; ".join(f"the {h.name} hand reaches {_and(h.reaches)}" for h in cell.hands)
     text += f" {reach[0].upper()}{reach[1:]}."
