@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from llmmap.domain import bimanual_domain
+from llmmap.errors import Unsolvable
 from llmmap.execute.ground_truth import ground_truth, validate
 from llmmap.formats import read_scene
 from llmmap.pddl.check import check_problem
@@ -47,8 +48,6 @@ CELLS = FIXTURES / "paraphrases_nhands.jsonl"
 CELL_ROWS = load_rows(CELLS)
 
 
-def cell_scene(row: dict) -> Scene:
-    return read_scene(FIXTURES / "scenes" / f"{row['scene']}.json")
 ROWS = [row for rows in SETS.values() for row in rows]
 IDS = [
     f"{name}{i + 1}-{row['task']}-{row['seed']}-{row['kind']}"
@@ -92,19 +91,27 @@ def test_expected_goal_is_well_formed_over_its_scene(row):
 @pytest.mark.parametrize("row", ROWS, ids=IDS)
 def test_expected_goal_is_reachable_with_the_default_planner(row):
     task = expected_task(row)
+    report = validate(task, plan_for(task))
+    assert report.success, f"{row['sentence']!r}: {report.failure}"
+
+
+def plan_for(task: Task):
+    """The default planner's plan from the scene's initial state to the task's goal."""
     domain = bimanual_domain()
     problem = Problem(
         name="paraphrase",
         domain_name=domain.name,
         objects=scene_objects(task.scene),
         init=initial_atoms(task.scene),
-        goal=parse_goal(row["goal"]),
+        goal=parse_goal(task.goal_pddl),
     )
     check_problem(domain, problem)
     rule = ParallelRule.from_scene(task.scene, DEFAULT_MODE)
-    plan = get_planner(DEFAULT_PLANNER).solve(domain, problem, 60, rule)
-    report = validate(task, plan)
-    assert report.success, f"{row['sentence']!r}: {report.failure}"
+    return get_planner(DEFAULT_PLANNER).solve(domain, problem, 60, rule)
+
+
+def cell_scene(row: dict) -> Scene:
+    return read_scene(FIXTURES / "scenes" / f"{row['scene']}.json")
 
 
 def cell_task(row: dict) -> Task:
@@ -123,3 +130,23 @@ def test_expected_cell_goal_is_well_formed_over_its_scene(row):
     assert set(row) == {"scene", "sentence", "goal", "kind"}
     truth = ground_truth(cell_task(row))  # names and types against the scene and its cell
     assert not set(truth.goal) <= truth.init, "the goal already holds: nothing to do"
+
+
+# Two hands on a thing that is not bulky: read by the conventions, but no skill lifts a small
+# thing with two hands, on any cell (NICOL refuses it the same way, exit 3).
+TWO_HANDS_ON_A_SMALL_THING = {
+    "Hold the green block with both hands.",
+    "Lift the blue block with both hands.",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("row", CELL_ROWS, ids=[r["sentence"][:40] for r in CELL_ROWS])
+def test_expected_cell_goal_is_reachable_with_the_default_planner(row):
+    task = cell_task(row)
+    if row["sentence"] in TWO_HANDS_ON_A_SMALL_THING:
+        with pytest.raises(Unsolvable):
+            plan_for(task)
+        return
+    report = validate(task, plan_for(task))
+    assert report.success, f"{row['sentence']!r}: {report.failure}"
