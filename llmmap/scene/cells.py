@@ -3,10 +3,14 @@
 A cell is data (`Cell`); a shipped one also brings the table it is built around, so a
 generator can lay out a task on it.  Geometry, in metres: the arms stand along the table's
 near edge (x = 0.3) one beside the other along y, and every area a hand reaches lies within
-about 0.7 m sideways of its base, inside a Franka Panda's reach (about 0.85 m).
+about 0.7 m sideways of its base, inside a Franka Panda's reach (about 0.85 m).  All cells
+are seen by the same camera: image column u = 320 - 200 y, so the line columns follow from
+the line positions and a detector box lands in the area its object is in.
 """
 
 from __future__ import annotations
+
+from pydantic import model_validator
 
 from llmmap.errors import SceneError
 from llmmap.scene.model import (
@@ -22,6 +26,8 @@ from llmmap.scene.model import (
 
 MOUNT_X = 0.3
 MOUNT_Z = 1.05
+U_AT_CENTRE = 320.0  # the image column of y = 0, the middle of every shipped table
+U_PER_M = 200.0  # image columns per metre towards the robot's right, as on NICOL
 
 
 class ShippedCell(Frozen):
@@ -31,6 +37,11 @@ class ShippedCell(Frozen):
     summary: str
     cell: Cell
     table: Table
+
+    @model_validator(mode="after")
+    def _fits(self) -> ShippedCell:
+        self.cell.check_on(self.table)
+        return self
 
 
 def _hand(name: str, y: float, home: str, reaches: tuple[str, ...], label: str) -> CellHand:
@@ -49,9 +60,10 @@ _FIVE_AREAS = (
 _FIVE_LINE_NAMES = ("left line", "left middle line", "right middle line", "right line")
 
 
-def _five_lines(ys: tuple[float, ...], us: tuple[float, ...]) -> tuple[CellLine, ...]:
+def _five_lines(ys: tuple[float, ...]) -> tuple[CellLine, ...]:
     return tuple(
-        CellLine(name=n, y=y, u=u) for n, y, u in zip(_FIVE_LINE_NAMES, ys, us, strict=True)
+        CellLine(name=n, y=y, u=U_AT_CENTRE - U_PER_M * y)
+        for n, y in zip(_FIVE_LINE_NAMES, ys, strict=True)
     )
 
 
@@ -64,7 +76,7 @@ def dual_nicol_cell() -> Cell:
     return Cell(
         name="dual-nicol",
         areas=_FIVE_AREAS,
-        lines=_five_lines((0.8, 0.4, -0.4, -0.8), (200.0, 280.0, 360.0, 440.0)),
+        lines=_five_lines((0.8, 0.4, -0.4, -0.8)),
         hands=(
             _hand("left1", 0.9, a[0], (a[0], a[1]), "the left robot's left hand"),
             _hand("right1", 0.3, a[2], (a[1], a[2]), "the left robot's right hand"),
@@ -80,7 +92,7 @@ def three_arm_cell() -> Cell:
     return Cell(
         name="three-arm",
         areas=_FIVE_AREAS,
-        lines=_five_lines((0.45, 0.15, -0.15, -0.45), (240.0, 300.0, 340.0, 400.0)),
+        lines=_five_lines((0.45, 0.15, -0.15, -0.45)),
         hands=(
             _hand("left", 0.6, a[0], (a[0], a[1]), "the left arm"),
             _hand("middle", 0.0, a[2], (a[1], a[2], a[3]), "the middle arm"),
@@ -111,6 +123,13 @@ SHIPPED_CELLS = (
 )
 
 
+DEFAULT_CELL = "nicol"
+
+
+def shipped_cells() -> tuple[ShippedCell, ...]:
+    return SHIPPED_CELLS
+
+
 def cell_names() -> tuple[str, ...]:
     return tuple(c.name for c in SHIPPED_CELLS)
 
@@ -121,3 +140,32 @@ def shipped_cell(name: str) -> ShippedCell:
         if c.name == name:
             return c
     raise SceneError(f"unknown cell {name!r}; the cells are {', '.join(cell_names())}")
+
+
+cell_named = shipped_cell  # the name the shared design uses
+
+
+def same_cell(given: Cell, shipped: ShippedCell) -> bool:
+    """Whether a scene's cell is this shipped one: the same name, areas, hands and reach.
+
+    Lines and mounts may differ: they are where a calibration put them."""
+    def layout(cell: Cell) -> tuple:
+        return cell.name, cell.area_names, tuple((h.name, h.reaches) for h in cell.hands)
+
+    return layout(given) == layout(shipped.cell)
+
+
+def check_cell(given: Cell, name: str, what: str) -> None:
+    """Refuse `--cell NAME` when the input's own scene is on another cell, naming both."""
+    shipped = shipped_cell(name)
+    if same_cell(given, shipped):
+        return
+    if given.name == shipped.name:
+        raise SceneError(
+            f"{what} has a cell called {given.name!r} whose areas, hands or reach differ from "
+            f"the shipped {shipped.name!r} (--cell); drop --cell to plan on the scene's own cell"
+        )
+    raise SceneError(
+        f"{what} is on cell {given.name!r}, not {shipped.name!r} (--cell); drop --cell, or "
+        f"generate the task on {shipped.name!r} with --task FAMILY --cell {shipped.name}"
+    )

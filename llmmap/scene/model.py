@@ -186,7 +186,7 @@ class CellHand(Frozen):
     name: PddlName
     mount: Position
     home: str  # the area the arm is mounted over (the domain's arm_at)
-    reaches: tuple[str, ...] = Field(min_length=1)
+    reaches: tuple[str, ...]
     label: str = ""  # how a person says it: "the left robot's right hand"; "" for "the NAME hand"
 
     @property
@@ -195,6 +195,10 @@ class CellHand(Frozen):
 
     @model_validator(mode="after")
     def _home_reached(self) -> CellHand:
+        if not self.reaches:
+            raise ValueError(
+                f"hand {self.name!r} reaches no area; list in reaches the areas it can work in"
+            )
         if self.home not in self.reaches:
             raise ValueError(f"hand {self.name!r}: its home area {self.home!r} is not in reaches")
         if len(set(self.reaches)) != len(self.reaches):
@@ -234,6 +238,9 @@ class Cell(Frozen):
                     f"{a.name!r} (y {a.y:g}, u {a.u:g}) and {b.name!r} (y {b.y:g}, u {b.u:g}) "
                     "are not"
                 )
+        both = sorted(set(areas) & set(self.hand_names))
+        if both:
+            raise ValueError(f"cell: names used for a hand and an area: {', '.join(both)}")
         for hand in self.hands:
             unknown = [a for a in hand.reaches if a not in areas]
             if unknown:
@@ -242,6 +249,25 @@ class Cell(Frozen):
                     f"the areas are {', '.join(areas)}"
                 )
         return self
+
+    def check_on(self, table: Table) -> None:
+        """Raise ValueError unless the cell's areas tile this table and every area is reached.
+
+        The lines must cut the table strictly inside its y range (else an area would be
+        empty or off the table); an area no hand reaches would hold things no plan can move."""
+        outside = [line for line in self.lines if not table.y_min < line.y < table.y_max]
+        if outside:
+            line = outside[0]
+            raise ValueError(
+                f"cell {self.name!r}: {line.name!r} at y {line.y:g} is not inside the table "
+                f"(y {table.y_min:g}..{table.y_max:g}), so the areas do not tile the table"
+            )
+        unreached = [a for a in self.area_names if not self.hands_reaching(a)]
+        if unreached:
+            raise ValueError(
+                f"cell {self.name!r}: no hand reaches {', '.join(unreached)}; every area needs "
+                "a hand that reaches it"
+            )
 
     @property
     def hand_names(self) -> tuple[str, ...]:
@@ -413,7 +439,26 @@ class Scene(_OmitsUnset):
                     f"{thing.name!r} at x {thing.position.x:g}, y {thing.position.y:g} is off "
                     f"the table (x {t.x_min:g}..{t.x_max:g}, y {t.y_min:g}..{t.y_max:g})"
                 )
+        self._check_reach()
+        self.robot_cell.check_on(self.table)
         return self
+
+    def _check_reach(self) -> None:
+        """Every object must lie in an area some hand reaches: name those that do not."""
+        from llmmap.scene.recognizer import recognize  # it reads scenes: imported late
+
+        cell = self.robot_cell
+        layout = recognize(self)
+        stranded = [
+            f"{o.name} (in {area})"
+            for o in self.objects
+            if not cell.hands_reaching(area := layout.area_name_of(o.name))
+        ]
+        if stranded:
+            raise ValueError(
+                f"the hands of cell {cell.name!r} cannot reach {', '.join(stranded)}: no hand "
+                "reaches those areas"
+            )
 
     def _check_names(self) -> None:
         names = [o.name for o in self.objects] + [p.name for p in self.points]

@@ -7,11 +7,14 @@ import random
 from collections.abc import Sequence
 from typing import TypeVar
 
-from llmmap.scene.camera import bbox_for
+from llmmap.scene.camera import Camera, bbox_for
+from llmmap.scene.cells import DEFAULT_CELL, ShippedCell, shipped_cell
 from llmmap.scene.fixed_points import HANDOVER_POSITIONS, hand_origins, handover_points
 from llmmap.scene.model import (
     Area,
     AreaLines,
+    Cell,
+    Frozen,
     Human,
     PointKind,
     Position,
@@ -33,12 +36,6 @@ NEAR_LINE_CHANCE = 0.2  # how often an object is put astride a line on purpose
 OBJECT_X = (0.40, 0.72)  # clear of the hand origins behind and the tray/serve point in front
 FRONT_X = 0.85  # the tray and the serve point, just in front of the human
 HUMAN_X = 1.25
-HUMAN_Y = {Area.LEFT: (0.32, 0.5), Area.OVERLAP: (-0.08, 0.08), Area.RIGHT: (-0.5, -0.32)}
-AREA_Y = {
-    Area.LEFT: (LINES.left_y, TABLE.y_max),
-    Area.OVERLAP: (LINES.right_y, LINES.left_y),
-    Area.RIGHT: (TABLE.y_min, LINES.right_y),
-}
 HUMAN_WORDS = ("human", "person", "user")
 
 
@@ -50,27 +47,158 @@ def pick_variant(variants: Sequence[T], seed: int) -> T:
     return order[seed % n]
 
 
+HANDOVER_X = 0.56
+HANDOVER_DY = 0.07  # the two handover points of a shared area, either side of its centre
+HUMAN_SPAN = 0.15  # the person stands within this share of an area's width of its centre
+
+
+class CellGeometry(Frozen):
+    """Where a generator may put things on a shipped cell's table: each area's y range from
+    the cell's lines and the table's edges, where the person may stand in front of each area,
+    and the camera that draws the detector boxes."""
+
+    shipped: ShippedCell
+    human_y: dict[str, tuple[float, float]]  # area name -> y range of the person
+
+    @classmethod
+    def of(cls, name: str) -> CellGeometry:
+        """The geometry of a shipped cell; NICOL keeps the paper generators' exact ranges."""
+        if name == DEFAULT_CELL:
+            return NICOL
+        shipped = shipped_cell(name)
+        return cls(shipped=shipped, human_y=_human_ranges(shipped.cell, shipped.table))
+
+    @property
+    def cell(self) -> Cell:
+        return self.shipped.cell
+
+    @property
+    def table(self) -> Table:
+        return self.shipped.table
+
+    @property
+    def is_default(self) -> bool:
+        """NICOL scenes leave the cell and table out of their JSON, as they always did."""
+        return self.shipped.name == DEFAULT_CELL
+
+    def area_y(self, area: str) -> tuple[float, float]:
+        """The y range of an area: from the line on its right up to the line on its left."""
+        return _area_ranges(self.cell, self.table)[area]
+
+    @property
+    def lines_y(self) -> tuple[float, ...]:
+        return tuple(line.y for line in self.cell.lines)
+
+    @property
+    def camera(self) -> Camera:
+        first, last = self.cell.lines[0], self.cell.lines[-1]
+        lines = AreaLines(left_y=first.y, right_y=last.y, left_u=first.u, right_u=last.u)
+        return Camera(lines=lines)
+
+    @property
+    def shared_areas(self) -> tuple[str, ...]:
+        """The areas two or more hands reach, left to right: where things change hands."""
+        return tuple(a for a in self.cell.area_names if len(self.cell.hands_reaching(a)) >= 2)
+
+    def centre_y(self, area: str) -> float:
+        lo, hi = self.area_y(area)
+        return round((lo + hi) / 2, 3)
+
+    def handover_positions(self) -> tuple[Position, ...]:
+        return tuple(
+            Position(x=HANDOVER_X, y=round(self.centre_y(a) + dy, 3))
+            for a in self.shared_areas
+            for dy in (HANDOVER_DY, -HANDOVER_DY)
+        )
+
+    def handover_points(self, releasable: bool) -> tuple[ScenePoint, ...]:
+        """Two handover points in each shared area (NICOL: the paper's two in the overlap)."""
+        if self.is_default:
+            return handover_points(releasable)
+        areas = [a for a in self.shared_areas for _ in (1, 2)]
+        return tuple(
+            ScenePoint(
+                name=f"handover_{i}",
+                kind=PointKind.HANDOVER,
+                label=f"handover point {i} in {self.where(area)}",
+                position=pos,
+                releasable=releasable,
+            )
+            for i, (area, pos) in enumerate(
+                zip(areas, self.handover_positions(), strict=True), start=1
+            )
+        )
+
+    def where(self, area: str) -> str:
+        """How a person says where an area is: its label, or the middle of the table."""
+        names = self.cell.area_names
+        if len(names) % 2 == 1 and names.index(area) == len(names) // 2:
+            return "the middle of the table"
+        return self.cell.area(area).label
+
+    def hand_origins(self) -> tuple[ScenePoint, ...]:
+        return hand_origins(self.cell)
+
+    def scene_fields(self) -> dict[str, object]:
+        """The Scene fields that put a generated scene on this cell."""
+        return {} if self.is_default else {"table": self.table, "cell": self.cell}
+
+
+def _area_ranges(cell: Cell, table: Table) -> dict[str, tuple[float, float]]:
+    cuts = [table.y_max, *(line.y for line in cell.lines), table.y_min]
+    return {a: (cuts[i + 1], cuts[i]) for i, a in enumerate(cell.area_names)}
+
+
+def _human_ranges(cell: Cell, table: Table) -> dict[str, tuple[float, float]]:
+    ranges = {}
+    for area, (lo, hi) in _area_ranges(cell, table).items():
+        centre, half = (lo + hi) / 2, HUMAN_SPAN * (hi - lo)
+        ranges[area] = (round(centre - half, 3), round(centre + half, 3))
+    return ranges
+
+
+NICOL = CellGeometry(
+    shipped=shipped_cell(DEFAULT_CELL),
+    human_y={
+        Area.LEFT.pddl_name: (0.32, 0.5),
+        Area.OVERLAP.pddl_name: (-0.08, 0.08),
+        Area.RIGHT.pddl_name: (-0.5, -0.32),
+    },
+)
+
+
+def area_name(area: Area | str) -> str:
+    return area.pddl_name if isinstance(area, Area) else area
+
+
 class Placer:
     """Random, non-overlapping positions on the table, each inside the area asked for."""
 
-    def __init__(self, rng: random.Random, taken: Sequence[tuple[Position, float]] = ()) -> None:
+    def __init__(
+        self,
+        rng: random.Random,
+        taken: Sequence[tuple[Position, float]] = (),
+        geometry: CellGeometry = NICOL,
+    ) -> None:
         self._rng = rng
         self._taken = list(taken)
+        self._geometry = geometry
 
-    def place(self, area: Area, size: float, z: float = TABLE_Z) -> Position:
-        lo, hi = AREA_Y[area]
+    def place(self, area: Area | str, size: float, z: float = TABLE_Z) -> Position:
+        lo, hi = self._geometry.area_y(area_name(area))
         for _ in range(1000):
             # Millimetres are what a scene file needs, and keep it readable.
-            x, y = self._rng.uniform(*OBJECT_X), self._y(area, size, lo, hi)
+            x, y = self._rng.uniform(*OBJECT_X), self._y(size, lo, hi)
             pos = Position(x=round(x, 3), y=round(y, 3), z=z)
             if all(_gap(pos, p) >= max(MIN_GAP, (size + s) / 2) for p, s in self._taken):
                 self._taken.append((pos, size))
                 return pos
-        raise RuntimeError(f"no free place left in the {area.value} area for a {size} m object")
+        raise RuntimeError(f"no free place left in {area_name(area)} for a {size} m object")
 
-    def _y(self, area: Area, size: float, lo: float, hi: float) -> float:
-        lo, hi = max(lo, TABLE.y_min + size / 2), min(hi, TABLE.y_max - size / 2)
-        lines = [y for y in (LINES.left_y, LINES.right_y) if lo <= y <= hi]
+    def _y(self, size: float, lo: float, hi: float) -> float:
+        table = self._geometry.table
+        lo, hi = max(lo, table.y_min + size / 2), min(hi, table.y_max - size / 2)
+        lines = [y for y in self._geometry.lines_y if lo <= y <= hi]
         if self._rng.random() < NEAR_LINE_CHANCE and size / 2 > 2 * LINE_MARGIN:
             # Closer to the line than half the object: its box will cross the line.
             line = self._rng.choice(lines)
@@ -83,17 +211,28 @@ def _gap(a: Position, b: Position) -> float:
     return math.hypot(a.x - b.x, a.y - b.y)
 
 
-def make_object(name: str, kind: str, position: Position, size: float, **kw: object) -> SceneObject:
-    return SceneObject(name=name, kind=kind, position=position, bbox=bbox_for(position, size), **kw)
+def make_object(
+    name: str,
+    kind: str,
+    position: Position,
+    size: float,
+    geometry: CellGeometry = NICOL,
+    **kw: object,
+) -> SceneObject:
+    box = bbox_for(position, size, geometry.camera)
+    return SceneObject(name=name, kind=kind, position=position, bbox=box, **kw)
 
 
-def fixed_spots() -> list[tuple[Position, float]]:
+def fixed_spots(geometry: CellGeometry = NICOL) -> list[tuple[Position, float]]:
     """The table places taken before any object is put down."""
-    return [(p, 0.06) for p in HANDOVER_POSITIONS]
+    return [(p, 0.06) for p in geometry.handover_positions()]
 
 
-def human_in_front_of(rng: random.Random, area: Area) -> Human:
-    return Human(position=Position(x=HUMAN_X, y=round(rng.uniform(*HUMAN_Y[area]), 3), z=1.1))
+def human_in_front_of(
+    rng: random.Random, area: Area | str, geometry: CellGeometry = NICOL
+) -> Human:
+    y = round(rng.uniform(*geometry.human_y[area_name(area)]), 3)
+    return Human(position=Position(x=HUMAN_X, y=y, z=1.1))
 
 
 def in_front_of_human(human: Human, z: float) -> Position:

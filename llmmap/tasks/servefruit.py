@@ -10,6 +10,8 @@ from llmmap.pddl.writer import goal_to_pddl
 from llmmap.scene.model import Area, Frozen, PointKind, Position, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import (
     HUMAN_WORDS,
+    NICOL,
+    CellGeometry,
     Placer,
     fixed_spots,
     hand_origins,
@@ -72,13 +74,14 @@ def goal(fruits: Iterable[str], bowl: str, serve: str) -> tuple[Atom, ...]:
     )
 
 
-def make_bowl(placer: Placer, area: Area) -> SceneObject:
+def make_bowl(placer: Placer, area: Area | str, geometry: CellGeometry = NICOL) -> SceneObject:
     """The red bowl: a container, too big for one hand."""
     return make_object(
         "bowl",
         "bowl",
         placer.place(area, BOWL_SIZE),
         BOWL_SIZE,
+        geometry,
         color="red",
         graspable=False,
         bulky=True,
@@ -86,13 +89,16 @@ def make_bowl(placer: Placer, area: Area) -> SceneObject:
     )
 
 
-def make_fruit(placer: Placer, apple: Area, banana: Area) -> tuple[SceneObject, ...]:
+def make_fruit(
+    placer: Placer, apple: Area | str, banana: Area | str, geometry: CellGeometry = NICOL
+) -> tuple[SceneObject, ...]:
     return tuple(
         make_object(
             name,
             "fruit",
             placer.place(area, FRUIT_SIZE[name]),
             FRUIT_SIZE[name],
+            geometry,
             color=FRUIT_COLOR[name],
         )
         for name, area in (("apple", apple), ("banana", banana))

@@ -8,13 +8,13 @@ from collections.abc import Callable, Sequence
 from llmmap.errors import InputError
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.model import Area, Frozen, Scene
+from llmmap.scene.model import Frozen, Scene
 from llmmap.tasks.common import (
     HUMAN_WORDS,
+    NICOL,
+    CellGeometry,
     Placer,
     fixed_spots,
-    hand_origins,
-    handover_points,
     human_in_front_of,
     make_object,
     oxford_join,
@@ -24,7 +24,25 @@ from llmmap.tasks.common import (
 from llmmap.tasks.model import StackBlockTarget, Task
 
 PALETTE = ("red", "yellow", "purple", "black", "green", "blue", "orange", "white", "pink", "brown")
-SHAPES = {4: ((2, 2), (3, 1), (4, 0)), 5: ((2, 3), (4, 1), (5, 0))}
+PAPER_SHAPES = {4: ((2, 2), (3, 1), (4, 0)), 5: ((2, 3), (4, 1), (5, 0))}
+BLOCK_COUNTS = range(4, 11)  # the stackblock-N families
+MAX_PILES = 2  # the instructions say one pile or two
+
+
+def even_piles(n_blocks: int, piles: int = 2) -> tuple[int, ...]:
+    """n blocks in `piles` piles as even as can be, the bigger first: 8 in 2 is (4, 4)."""
+    return tuple(n_blocks // piles + (i < n_blocks % piles) for i in range(piles))
+
+
+def family_shapes(n_blocks: int) -> tuple[tuple[int, ...], ...]:
+    """The pile shapes of stackblock-N: the paper's for 4 and 5; beyond, as the paper's
+    pattern goes (two even piles, all but one block in one pile, a single pile)."""
+    if n_blocks in PAPER_SHAPES:
+        return PAPER_SHAPES[n_blocks]
+    return (even_piles(n_blocks), (n_blocks - 1, 1), (n_blocks, 0))
+
+
+SHAPES = {n: family_shapes(n) for n in BLOCK_COUNTS}
 BLOCK_SIZE = 0.05
 NUMBER = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 
@@ -33,16 +51,28 @@ Pile = tuple[str, ...]  # colours, bottom first
 
 class Layout(Frozen):
     shape: tuple[int, ...]  # pile sizes as the paper writes them: (4, 0) is one pile of four
-    human: Area
+    human: str  # the area the person stands in front of
 
     @property
     def label(self) -> str:
-        return f"piles ({', '.join(map(str, self.shape))}), human {self.human.value}"
+        where = self.human.removesuffix("_area").replace("_", " ")  # NICOL: left, overlap, right
+        return f"piles ({', '.join(map(str, self.shape))}), human {where}"
+
+
+def layouts(shapes: Sequence[tuple[int, ...]], geometry: CellGeometry) -> tuple[Layout, ...]:
+    """Every shape with the person in front of every area of the cell."""
+    return tuple(Layout(shape=s, human=a) for s in shapes for a in geometry.cell.area_names)
 
 
 def description(n_blocks: int) -> str:
     shapes = " or ".join(str(s) for s in SHAPES[n_blocks])
     return f"stack {n_blocks} blocks into piles {shapes} on the tray in front of the human"
+
+
+FAMILY_FORMS = (
+    "stackblock-NxK: N blocks in K piles (1 or 2) as even as can be; stackblock-A+B: piles of "
+    "A and B blocks (1 to 10 blocks in all)"
+)
 
 
 def goal(piles: Sequence[Sequence[str]], tray: str) -> tuple[Atom, ...]:
@@ -55,29 +85,43 @@ def goal(piles: Sequence[Sequence[str]], tray: str) -> tuple[Atom, ...]:
     return tuple(atoms)
 
 
-def family_generator(n_blocks: int) -> Callable[[int], Task]:
-    """Return the generator of the paper's family with n blocks: 3 pile shapes × 3 human areas."""
-    layouts = tuple(Layout(shape=s, human=a) for s in SHAPES[n_blocks] for a in Area)
+def family_generator(n_blocks: int) -> Callable[..., Task]:
+    """Return the generator of stackblock-N: its pile shapes × the cell's human areas."""
 
-    def generate(seed: int) -> Task:
-        return _generate(seed, f"stackblock-{n_blocks}", pick_variant(layouts, seed))
+    def generate(seed: int, geometry: CellGeometry = NICOL) -> Task:
+        layout = pick_variant(layouts(SHAPES[n_blocks], geometry), seed)
+        return _generate(seed, f"stackblock-{n_blocks}", layout, geometry)
 
     return generate
 
 
-def stackblock_task(seed: int, n_blocks: int, piles_shape: Sequence[int] | None = None) -> Task:
-    """Return a task with any number of blocks, by default in two piles as even as can be."""
+def stackblock_task(
+    seed: int,
+    n_blocks: int,
+    piles_shape: Sequence[int] | None = None,
+    geometry: CellGeometry = NICOL,
+) -> Task:
+    """Return a task with any number of blocks, by default in two piles as even as can be.
+
+    Its family names the shape, so `generate(task.family, task.seed)` makes it again:
+    stackblock-8x2 for two even piles of 8, stackblock-5+3 for piles of 5 and 3."""
     if not 1 <= n_blocks <= len(PALETTE):
         raise InputError(f"StackBlock takes 1 to {len(PALETTE)} blocks, got {n_blocks}")
-    even = (n_blocks - n_blocks // 2, n_blocks // 2)
-    shape = tuple(piles_shape) if piles_shape is not None else even
+    shape = tuple(piles_shape) if piles_shape is not None else even_piles(n_blocks)
     if any(s < 0 for s in shape) or sum(shape) != n_blocks or not any(shape):
         raise InputError(f"pile sizes {shape} do not add up to {n_blocks} blocks")
-    layout = pick_variant(tuple(Layout(shape=shape, human=a) for a in Area), seed)
-    return _generate(seed, f"stackblock-{n_blocks}", layout)
+    piles = [s for s in shape if s]
+    if len(piles) > MAX_PILES:
+        raise InputError(f"StackBlock makes one pile or two, not {len(piles)}")
+    if piles_shape is None:
+        family = f"stackblock-{n_blocks}x{len(piles)}"
+    else:
+        family = "stackblock-" + "+".join(map(str, piles))
+    layout = pick_variant(layouts((shape,), geometry), seed)
+    return _generate(seed, family, layout, geometry)
 
 
-def _generate(seed: int, family: str, layout: Layout) -> Task:
+def _generate(seed: int, family: str, layout: Layout, geometry: CellGeometry) -> Task:
     rng = random.Random(seed)
     sizes = [s for s in layout.shape if s > 0]
     colors = rng.sample(PALETTE, sum(sizes))
@@ -86,20 +130,24 @@ def _generate(seed: int, family: str, layout: Layout) -> Task:
         piles.append(tuple(colors[:size]))
         colors = colors[size:]
     blocks = [c for pile in piles for c in pile]
-    # Every area gets a block when there are enough, so both hands and the overlap take part.
-    areas = [*Area][: len(blocks)] + [rng.choice([*Area]) for _ in blocks[3:]]
+    # Every area gets a block when there are enough, so every hand and overlap take part.
+    names = geometry.cell.area_names
+    areas = [*names[: len(blocks)]] + [rng.choice(names) for _ in blocks[len(names) :]]
     rng.shuffle(areas)
-    human = human_in_front_of(rng, layout.human)
-    placer = Placer(rng, fixed_spots())
+    human = human_in_front_of(rng, layout.human, geometry)
+    placer = Placer(rng, fixed_spots(geometry), geometry)
     objects = tuple(
-        make_object(f"{c}_block", "block", placer.place(area, BLOCK_SIZE), BLOCK_SIZE, color=c)
+        make_object(
+            f"{c}_block", "block", placer.place(area, BLOCK_SIZE), BLOCK_SIZE, geometry, color=c
+        )
         for c, area in zip(blocks, areas, strict=True)
     )
     tray = tray_before(human)
     scene = Scene(
         objects=objects,
-        points=(*hand_origins(), *handover_points(releasable=True), tray),
+        points=(*geometry.hand_origins(), *geometry.handover_points(releasable=True), tray),
         human=human,
+        **geometry.scene_fields(),
     )
     target = StackBlockTarget(
         piles=tuple(tuple(f"{c}_block" for c in pile) for pile in piles), tray=tray.name

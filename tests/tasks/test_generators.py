@@ -10,8 +10,17 @@ from llmmap.pddl.parser import parse_goal
 from llmmap.problem.initial_state import initial_atoms, scene_objects
 from llmmap.scene.model import Area, PointKind
 from llmmap.scene.recognizer import Evidence, recognize
-from llmmap.tasks import rearrange, serve_both, servefruit, servewater, stack_and_serve, stackblock
-from llmmap.tasks.common import MIN_GAP
+from llmmap.tasks import (
+    handover_chain,
+    rearrange,
+    serve_both,
+    servefruit,
+    servefruit_far,
+    servewater,
+    stack_and_serve,
+    stackblock,
+)
+from llmmap.tasks.common import MIN_GAP, NICOL
 from llmmap.tasks.model import (
     RearrangeTarget,
     ServeBothTarget,
@@ -29,12 +38,14 @@ ALL_VARIANTS = {
     "servewater": {v.label for v in servewater.VARIANTS},
     "servefruit": {v.label for v in servefruit.VARIANTS},
     **{
-        f"stackblock-{n}": {stackblock.Layout(shape=s, human=a).label for s in shapes for a in Area}
+        f"stackblock-{n}": {v.label for v in stackblock.layouts(shapes, NICOL)}
         for n, shapes in stackblock.SHAPES.items()
     },
     "rearrange": {v.label for v in rearrange.VARIANTS},
     "serve-both": {v.label for v in serve_both.VARIANTS},
     "stack-and-serve": {v.label for v in stack_and_serve.VARIANTS},
+    "handover-chain": {v.label for v in handover_chain.VARIANTS},
+    "servefruit-far": {v.label for v in servefruit_far.variants(NICOL)},
 }
 
 
@@ -42,16 +53,18 @@ def tasks(family: str) -> list[Task]:
     return [generate(family, seed) for seed in SEEDS]
 
 
-def test_the_families_are_the_papers_and_three_mixed_ones():
+def test_the_families_are_the_papers_stackblock_up_to_ten_and_the_mixed_ones():
     assert PAPER_FAMILIES == ("servewater", "servefruit", "stackblock-4", "stackblock-5")
-    mixed = {"rearrange", "serve-both", "stack-and-serve"}
-    assert list(FAMILIES) == [*PAPER_FAMILIES, *sorted(mixed)]
+    mixed = ["rearrange", "serve-both", "stack-and-serve"]
+    scaled = [f"stackblock-{n}" for n in range(6, 11)]
+    any_cell = ["handover-chain", "servefruit-far"]
+    assert list(FAMILIES) == [*PAPER_FAMILIES, *scaled, *mixed, *any_cell]
     assert all(spec.description for spec in FAMILIES.values())
 
 
 def test_an_unknown_family_names_the_known_ones():
-    with pytest.raises(InputError, match="unknown task family 'stackblock-9'.*servewater"):
-        generate("stackblock-9", 0)
+    with pytest.raises(InputError, match="unknown task family 'stackblock-11'.*servewater"):
+        generate("stackblock-11", 0)
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -256,7 +269,8 @@ def test_points_have_the_right_affordances():
 @pytest.mark.parametrize(("n", "sizes"), [(6, [3, 3]), (8, [4, 4]), (10, [5, 5]), (5, [3, 2])])
 def test_scaled_stackblock_tasks_have_two_even_piles(n, sizes):
     task = stackblock_task(3, n)
-    assert task.family == f"stackblock-{n}"
+    assert task.family == f"stackblock-{n}x2"
+    assert generate(task.family, 3) == task
     assert [len(p) for p in task.target.piles] == sizes
     assert len(task.scene.objects) == n
 
