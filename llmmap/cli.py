@@ -21,13 +21,40 @@ def _console():
 
 def _load_task(args: argparse.Namespace):
     from llmmap.formats import read_task
-    from llmmap.tasks.registry import generate
 
     if getattr(args, "task_file", None):
-        return read_task(args.task_file)
+        task = read_task(args.task_file)
+        _check_cell(args, task.scene, f"task file {args.task_file}")
+        return task
     if args.task is None:
         raise InputError("name a task with --task FAMILY --seed N, or give --task-file FILE")
-    return generate(args.task, args.seed)
+    return _generate(args)
+
+
+def _generate(args: argparse.Namespace):
+    """The task of --task and --seed, on the cell of --cell (default nicol)."""
+    from llmmap.scene.cells import DEFAULT_CELL
+    from llmmap.tasks.registry import generate
+
+    return generate(args.task, args.seed, args.cell or DEFAULT_CELL)
+
+
+def _check_cell(args: argparse.Namespace, scene, what: str) -> None:
+    """--cell with an input that carries its own scene: that scene must be on the cell named."""
+    if getattr(args, "cell", None) is not None:
+        from llmmap.scene.cells import check_cell
+
+        check_cell(scene.robot_cell, args.cell, what)
+
+
+def cmd_cells(args: argparse.Namespace) -> int:
+    from llmmap.scene.cells import cell_text, shipped_cells
+
+    if args.json:
+        print(json.dumps([c.model_dump(mode="json") for c in shipped_cells()], indent=2))
+        return 0
+    print("\n\n".join(cell_text(c) for c in shipped_cells()))
+    return 0
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
@@ -46,10 +73,11 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from llmmap.tasks.registry import generate
-
-    task = generate(args.task, args.seed)
-    return _write_or_print(args.output, task, f"{task.family} seed {task.seed} ({task.variant})")
+    task = _generate(args)
+    on = f" on {args.cell}" if args.cell else ""
+    return _write_or_print(
+        args.output, task, f"{task.family} seed {task.seed}{on} ({task.variant})"
+    )
 
 
 def _write_or_print(output: str | None, value, what: str) -> int:
@@ -185,6 +213,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from llmmap.formats import read_plan, read_task
 
     task = read_task(args.task_file)
+    _check_cell(args, task.scene, f"task file {args.task_file}")
     plan = read_plan(args.plan_file)
     out_dir = None if args.no_render else args.output
     report = _simulate(task, plan, out_dir, args.json, _size(args.size), args.fps)
@@ -202,7 +231,9 @@ def _load_scene(args: argparse.Namespace):
         return None
     if given:
         raise InputError("give either --scene FILE or a task (--task, --task-file), not both")
-    return read_scene(args.scene)
+    scene = read_scene(args.scene)
+    _check_cell(args, scene, f"scene file {args.scene}")
+    return scene
 
 
 def _instruction(args: argparse.Namespace, default: str | None = None) -> str:
@@ -241,15 +272,15 @@ def cmd_scene(args: argparse.Namespace) -> int:
 
     if bool(args.from_detections) == bool(args.task):
         raise InputError("give one of --from-detections DETS.json or --task FAMILY --seed N")
+    if args.from_detections and args.cell:
+        raise InputError("--cell goes with --task: a detector's scene is on the NICOL cell")
     if args.from_detections:
         from llmmap.scene.detections import scene_from_detections
 
         scene = scene_from_detections(read_detections(args.from_detections))
         what = f"{len(scene.objects)} objects, {len(scene.points)} points"
     else:
-        from llmmap.tasks.registry import generate
-
-        task = generate(args.task, args.seed)
+        task = _generate(args)
         scene = SceneFile.of(task.scene)
         what = f"{task.family} seed {task.seed}, instruction: {task.instruction}"
     return _write_or_print(args.output, scene, what)
@@ -336,6 +367,16 @@ def add_planner_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+CELL_HELP = (
+    "the robot cell (see `llmmap cells`; default nicol): generated tasks are laid out on it; "
+    "a task or scene file must already be on it"
+)
+
+
+def add_cell_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--cell", metavar="NAME", help=CELL_HELP)
+
+
 def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     """The whole command line; `evaluate=False` leaves out bench and report, whose imports
     (the bench runner, metrics, process pools) cost every other command a tenth of a second."""
@@ -353,9 +394,14 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=cmd_tasks)
 
+    p = sub.add_parser("cells", help="list the robot cells that ship: hands, reach, areas")
+    p.add_argument("--json", action="store_true", help="print JSON (each cell as a scene holds it)")
+    p.set_defaults(run=cmd_cells)
+
     p = sub.add_parser("generate", help="make a seeded random task and write it as JSON")
     p.add_argument("--task", required=True, metavar="FAMILY")
     p.add_argument("--seed", type=int, default=0)
+    add_cell_argument(p)
     p.add_argument("-o", "--output", metavar="FILE", help="task file to write (default: stdout)")
     p.set_defaults(run=cmd_generate)
 
@@ -363,6 +409,7 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--from-detections", metavar="DETS.json", help="an llmmap.detections/1 file")
     p.add_argument("--task", metavar="FAMILY", help="the scene of a generated task, no answer")
     p.add_argument("--seed", type=int, default=0)
+    add_cell_argument(p)
     p.add_argument("-o", "--output", metavar="FILE", help="scene file to write (default: stdout)")
     p.set_defaults(run=cmd_scene)
 
@@ -375,6 +422,7 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--task-file", metavar="FILE", help="plan a task file instead")
     p.add_argument("--scene", metavar="FILE", help="plan in a scene file (llmmap.scene/1)")
+    add_cell_argument(p)
     p.add_argument("--instruction", metavar="TEXT", help="what to do, with --scene")
     p.add_argument(
         "--instruction-file", metavar="FILE", help="the instruction from a file, - for stdin"
@@ -443,6 +491,7 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
     )
     p.add_argument("--json", metavar="REPORT.json", help="write the simulation report as JSON")
     p.add_argument("--no-render", action="store_true", help="physics only: no pictures")
+    add_cell_argument(p)
     p.add_argument(
         "--size", default=SIM_SIZE, metavar="WxH", help="frame size (default %(default)s)"
     )
@@ -467,6 +516,7 @@ def build_parser(evaluate: bool = True) -> argparse.ArgumentParser:
 
 PLAIN_COMMANDS = frozenset(
     {
+        "cells",
         "tasks",
         "generate",
         "scene",

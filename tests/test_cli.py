@@ -18,16 +18,17 @@ def run_cli(*args) -> subprocess.CompletedProcess:
     )
 
 
-def test_tasks_lists_the_papers_four_families_and_the_three_mixed_ones(capsys):
+def test_tasks_lists_the_papers_four_families_the_mixed_ones_and_the_cell_ones(capsys):
     assert main(["tasks", "--json"]) == 0
     assert set(json.loads(capsys.readouterr().out)) == {
         "servewater",
         "servefruit",
-        "stackblock-4",
-        "stackblock-5",
+        *(f"stackblock-{n}" for n in range(4, 11)),
         "rearrange",
         "serve-both",
         "stack-and-serve",
+        "handover-chain",
+        "servefruit-far",
     }
 
 
@@ -70,7 +71,7 @@ def test_validate_rejects_a_broken_plan_naming_the_step(tmp_path, capsys):
     ("args", "message"),
     [
         (["plan", "--task-file", "no/such/task.json"], "task file not found: no/such/task.json"),
-        (["plan", "--task", "stackblock-9"], "unknown"),
+        (["plan", "--task", "stackblock-11"], "unknown"),
         (["generate", "--task", "juggling"], "juggling"),
         (
             ["validate", "MALFORMED", str(FIXTURES / "handover_two_blocks.plan.json")],

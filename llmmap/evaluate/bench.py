@@ -38,9 +38,10 @@ from llmmap.plan.parallel import DEFAULT_MODE, ParallelMode
 from llmmap.plan.planners import DEFAULT_TIMEOUT_S
 from llmmap.problem.llm_writer import WriterMode
 from llmmap.problem.repair import DEFAULT_MAX_REPAIRS, Attempt, RepairFailed
+from llmmap.scene.cells import DEFAULT_CELL
 from llmmap.scene.model import Frozen
 from llmmap.tasks.model import Task
-from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.registry import FAMILIES, family_spec, generate, is_stackblock_form
 
 MANIFEST = "bench.json"
 SEQUENTIAL = "sequential"
@@ -73,6 +74,7 @@ class Settings(Frozen):
     constrain: Constrain = "auto"
     execute: Literal["symbolic", "sim"] = "symbolic"  # sim: also run each plan in physics
     parallel: ParallelMode = DEFAULT_MODE  # the step rule of planner and executor
+    cell: str = DEFAULT_CELL  # the robot cell every task is generated on
 
 
 class Manifest(Frozen):
@@ -110,10 +112,19 @@ def instances(
 ) -> list[Instance]:
     """Seed by seed, so that a bench stopped early still has whole instances to compare;
     LLM-direct with the builtin writer is left out, as it has no model to write a plan."""
-    for name, known, what in ((methods, METHODS, "method"), (families, FAMILIES, "family")):
-        unknown = [n for n in name if n not in known]
-        if unknown:
-            raise InputError(f"unknown {what} {unknown[0]!r}; choose from: {', '.join(known)}")
+    unknown = [n for n in methods if n not in METHODS]
+    if unknown:
+        raise InputError(f"unknown method {unknown[0]!r}; choose from: {', '.join(METHODS)}")
+    for family in families:
+        try:
+            family_spec(family)
+        except InputError:
+            if family in FAMILIES or is_stackblock_form(family):
+                raise  # a known form, with something else wrong
+            raise InputError(
+                f"unknown family {family!r}; choose from: {', '.join(FAMILIES)}, "
+                "stackblock-NxK, stackblock-A+B"
+            ) from None
     if runs < 1:
         raise InputError(f"--runs must be at least 1, got {runs}")
     return [
@@ -131,7 +142,7 @@ def run_instance(job: Job) -> Outcome:
     start = time.perf_counter()
     instance = job.instance
     try:
-        run = _run(generate(instance.family, instance.seed), job)
+        run = _run(_task(job), job)
     except RepairFailed as e:
         calls = _calls(e.attempts)
         return Outcome(
@@ -178,7 +189,7 @@ def run_instance(job: Job) -> Outcome:
         )
     calls = _calls(run.attempts)
     report = run.report
-    simulated = _simulated(run, job.instance) if job.settings.execute == "sim" else {}
+    simulated = _simulated(run, job) if job.settings.execute == "sim" else {}
     return Outcome(
         record=_record(
             job,
@@ -199,12 +210,16 @@ def run_instance(job: Job) -> Outcome:
     )
 
 
-def _simulated(run: PlanningRun, instance: Instance) -> dict[str, object]:
+def _task(job: Job) -> Task:
+    return generate(job.instance.family, job.instance.seed, job.settings.cell)
+
+
+def _simulated(run: PlanningRun, job: Job) -> dict[str, object]:
     """The simulator's verdict on the plan (no pictures), as the record's sim_ fields."""
     from llmmap.simulate import simulator
 
     try:
-        report = simulator().simulate(generate(instance.family, instance.seed), run.plan)
+        report = simulator().simulate(_task(job), run.plan)
     except LlmmapError as e:
         return {"sim_success": False, "sim_failure": _one_line(e)}
     return {

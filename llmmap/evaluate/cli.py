@@ -24,6 +24,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from llmmap.llm.arguments import model_options
     from llmmap.llm.registry import is_builtin, parse_spec
     from llmmap.plan.planners import planner_names
+    from llmmap.scene.cells import DEFAULT_CELL
+    from llmmap.tasks.registry import generate
 
     models = tuple(dict.fromkeys(args.llm or ["builtin"]))
     for spec in models:
@@ -41,6 +43,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         retry = [kind for kind in args.retry_failed.split(",") if kind]
     llm = model_options(args)
     todo = instances(args.methods, models, args.families, args.runs)
+    cell = args.cell or DEFAULT_CELL
+    for family in args.families:
+        generate(family, 0, cell)  # a family that does not fit the cell fails now, in one line
     err = Console(stderr=True)
     direct = [m for m in args.methods if METHODS[m].direct]
     if direct and any(map(is_builtin, models)):
@@ -58,6 +63,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         constrain=args.llm_constrain,
         execute=args.execute,
         parallel=args.parallel,
+        cell=cell,
     )
     if args.execute == "sim":
         from llmmap.simulate import simulator
@@ -177,10 +183,12 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         help="with --resume, run the failed instances again: all of them, or those whose "
         "failure kind starts with one of KINDS (comma-separated, e.g. RepairFailed/llm,crash)",
     )
+    from llmmap.cli import add_cell_argument
     from llmmap.llm.arguments import add_model_arguments
     from llmmap.plan.parallel import add_parallel_argument
 
     add_parallel_argument(p)
+    add_cell_argument(p)
     add_model_arguments(p)
     p.set_defaults(run=cmd_bench)
 

@@ -169,3 +169,42 @@ def check_cell(given: Cell, name: str, what: str) -> None:
         f"{what} is on cell {given.name!r}, not {shipped.name!r} (--cell); drop --cell, or "
         f"generate the task on {shipped.name!r} with --task FAMILY --cell {shipped.name}"
     )
+
+
+def _g(value: float) -> str:
+    return f"{value:g}"
+
+
+def area_spans(cell: Cell, table: Table) -> tuple[tuple[str, float, float], ...]:
+    """Each area with the y range it covers on the table, from the robot's left to its right."""
+    cuts = [table.y_max, *(line.y for line in cell.lines), table.y_min]
+    return tuple((a, cuts[i], cuts[i + 1]) for i, a in enumerate(cell.area_names))
+
+
+def cell_text(shipped: ShippedCell) -> str:
+    """A shipped cell in plain text: its table, its areas left to right, and a grid of which
+    hand reaches which area (x), the home area marked H."""
+    cell, table = shipped.cell, shipped.table
+    lines = [
+        f"{shipped.name}: {shipped.summary}",
+        f"  table: x {_g(table.x_min)}..{_g(table.x_max)}, y {_g(table.y_max)}..{_g(table.y_min)}"
+        " (robot's left to right)",
+        "  areas, left to right: "
+        + ", ".join(f"{a} (y {_g(hi)}..{_g(lo)})" for a, hi, lo in area_spans(cell, table)),
+        "  lines: "
+        + ", ".join(f"{line.name} at y {_g(line.y)} (u {_g(line.u)})" for line in cell.lines),
+    ]
+    width = max(len(h.name) for h in cell.hands) + 2
+    columns = [max(len(a), 3) + 2 for a in cell.area_names]
+    areas = tuple(zip(cell.area_names, columns, strict=True))
+    header = " " * width + "".join(a.ljust(w) for a, w in areas) + "mount, said as"
+    lines.append("  reach (H: home area):")
+    lines.append("    " + header)
+    for hand in cell.hands:
+        marks = [
+            ("H" if a == hand.home else "x" if a in hand.reaches else ".").ljust(w)
+            for a, w in areas
+        ]
+        mount = f"y {_g(hand.mount.y)}, {hand.spoken}"
+        lines.append("    " + hand.name.ljust(width) + "".join(marks) + mount)
+    return "\n".join(lines)

@@ -46,14 +46,14 @@ class Layout(Frozen):
 
 VARIANTS = tuple(Layout(kind=k, leftward=w) for k in SIZES for w in (False, True))
 
-# {thing}: "the red block"; {mat}: "the cork mat"; {end}: "left" or "right".
+# {thing}: "the red block"; {mat}: "the cork mat".
 TEMPLATES = (
     "put {thing} on {mat}",
-    "move {thing} to {mat} at the {end} end of the table",
+    "move {thing} to {mat}",
     "bring {thing} over to {mat}",
     "{thing} goes on {mat}, please",
-    "I need {thing} on {mat} on the {end} side",
-    "carry {thing} across the table and put it on {mat}",
+    "I need {thing} on {mat}",
+    "please move {thing} over to {mat}",
 )
 
 
@@ -97,7 +97,7 @@ def generate(seed: int, geometry: CellGeometry = NICOL) -> Task:
         **geometry.scene_fields(),
     )
     said = f"the {colour} {rng.choice(('cup', 'mug')) if layout.kind == 'cup' else 'block'}"
-    instruction = rng.choice(TEMPLATES).format(thing=said, mat=mat_said, end=end_word)
+    instruction = rng.choice(TEMPLATES).format(thing=said, mat=mat_said)
     return Task(
         family=FAMILY,
         seed=seed,

@@ -90,6 +90,10 @@ def _stackblock_form(family: str) -> FamilySpec | None:
     return _any_cell(f"stack {sum(shape)} blocks into piles {shape}", generate)
 
 
+def is_stackblock_form(family: str) -> bool:
+    return bool(_EVEN_PILES.fullmatch(family) or _GIVEN_PILES.fullmatch(family))
+
+
 def family_spec(family: str) -> FamilySpec:
     """The family of this name; InputError naming the known ones otherwise."""
     spec = FAMILIES.get(family) or _stackblock_form(family)
