@@ -65,10 +65,13 @@ def cmd_tasks(args: argparse.Namespace) -> int:
         return 0
     from rich.table import Table
 
-    table = Table("family", "what it asks for")
+    table = Table("family", "what it asks for", "cells")
     for name, spec in FAMILIES.items():
-        table.add_row(name, spec.description)
+        table.add_row(name, spec.description, "any" if spec.any_cell else "nicol")
     _console().print(table)
+    from llmmap.tasks.stackblock import FAMILY_FORMS
+
+    print(f"also {FAMILY_FORMS}; --cell NAME on generate, plan, bench (see `llmmap cells`)")
     return 0
 
 
