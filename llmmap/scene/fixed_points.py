@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from llmmap.scene.model import Cell, PointKind, Position, ScenePoint, nicol_cell
 
 HANDOVER_POSITIONS = (Position(x=0.56, y=0.07), Position(x=0.56, y=-0.07))
@@ -22,14 +24,19 @@ def hand_origins(cell: Cell | None = None) -> tuple[ScenePoint, ...]:
     )
 
 
-def handover_points(releasable: bool) -> tuple[ScenePoint, ...]:
+def handover_points(
+    releasable: bool, places: Sequence[tuple[Position, str]] | None = None
+) -> tuple[ScenePoint, ...]:
+    """handover_1, handover_2, ... at these places (a position and where it is, in words);
+    by default NICOL's two in the middle of the table."""
+    places = places or [(pos, "the middle of the table") for pos in HANDOVER_POSITIONS]
     return tuple(
         ScenePoint(
             name=f"handover_{i}",
             kind=PointKind.HANDOVER,
-            label=f"handover point {i} in the middle of the table",
+            label=f"handover point {i} in {where}",
             position=pos,
             releasable=releasable,
         )
-        for i, pos in enumerate(HANDOVER_POSITIONS, start=1)
+        for i, (pos, where) in enumerate(places, start=1)
     )

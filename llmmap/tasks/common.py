@@ -113,21 +113,9 @@ class CellGeometry(Frozen):
 
     def handover_points(self, releasable: bool) -> tuple[ScenePoint, ...]:
         """Two handover points in each shared area (NICOL: the paper's two in the overlap)."""
-        if self.is_default:
-            return handover_points(releasable)
         areas = [a for a in self.shared_areas for _ in (1, 2)]
-        return tuple(
-            ScenePoint(
-                name=f"handover_{i}",
-                kind=PointKind.HANDOVER,
-                label=f"handover point {i} in {self.where(area)}",
-                position=pos,
-                releasable=releasable,
-            )
-            for i, (area, pos) in enumerate(
-                zip(areas, self.handover_positions(), strict=True), start=1
-            )
-        )
+        places = zip(self.handover_positions(), map(self.where, areas), strict=True)
+        return handover_points(releasable, list(places))
 
     def where(self, area: str) -> str:
         """How a person says where an area is: its label, or the middle of the table."""
