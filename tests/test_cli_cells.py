@@ -155,3 +155,15 @@ def test_a_scene_cell_called_like_a_shipped_one_but_different_is_refused(tmp_pat
     code, _, err = run(capsys, "plan", "--scene", str(path), "--cell", "nicol", *goal)
     assert code == 2
     one_line_error(err, "areas, hands or reach differ from the shipped 'nicol'")
+
+
+def test_a_bench_store_remembers_its_cell(tmp_path, capsys):
+    store = str(tmp_path / "store")
+    bench = ("bench", "--families", "handover-chain", "--runs", "1", "--out", store)
+    code, out, err = run(capsys, *bench, "--methods", "llm+map")
+    assert code == 0, err
+    manifest = json.loads((tmp_path / "store" / "bench.json").read_text())
+    assert manifest["settings"]["cell"] == "nicol"
+    code, _, err = run(capsys, *bench, "--methods", "llm+map", "--resume", "--cell", "three-arm")
+    assert code == 2
+    one_line_error(err, "cell 'nicol' → 'three-arm'")
