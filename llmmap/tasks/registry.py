@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from functools import cache
 
 from llmmap.errors import InputError
 from llmmap.scene.cells import DEFAULT_CELL
@@ -70,6 +71,7 @@ _EVEN_PILES = re.compile(r"stackblock-(\d+)x(\d+)")
 _GIVEN_PILES = re.compile(r"stackblock-(\d+(?:\+\d+)+)")
 
 
+@cache
 def _stackblock_form(family: str) -> FamilySpec | None:
     """stackblock-NxK (K even piles) or stackblock-A+B (the piles given), or None."""
     if m := _EVEN_PILES.fullmatch(family):
