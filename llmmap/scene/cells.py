@@ -3,9 +3,7 @@
 A cell is data (`Cell`); a shipped one also brings the table it is built around, so a
 generator can lay out a task on it.  Geometry, in metres: the arms stand along the table's
 near edge (x = 0.3) one beside the other along y, and every area a hand reaches lies within
-about 0.7 m sideways of its base, inside a Franka Panda's reach (about 0.85 m).  All cells
-are seen by the same camera: image column u = 320 - 200 y, so the line columns follow from
-the line positions and a detector box lands in the area its object is in.
+about 0.7 m sideways of its base, inside a Franka Panda's reach (about 0.85 m).
 """
 
 from __future__ import annotations
@@ -26,8 +24,6 @@ from llmmap.scene.model import (
 
 MOUNT_X = 0.3
 MOUNT_Z = 1.05
-U_AT_CENTRE = 320.0  # the image column of y = 0, the middle of every shipped table
-U_PER_M = 200.0  # image columns per metre towards the robot's right, as on NICOL
 
 
 class ShippedCell(Frozen):
@@ -60,10 +56,9 @@ _FIVE_AREAS = (
 _FIVE_LINE_NAMES = ("left line", "left middle line", "right middle line", "right line")
 
 
-def _five_lines(ys: tuple[float, ...]) -> tuple[CellLine, ...]:
+def _five_lines(ys: tuple[float, ...], us: tuple[float, ...]) -> tuple[CellLine, ...]:
     return tuple(
-        CellLine(name=n, y=y, u=U_AT_CENTRE - U_PER_M * y)
-        for n, y in zip(_FIVE_LINE_NAMES, ys, strict=True)
+        CellLine(name=n, y=y, u=u) for n, y, u in zip(_FIVE_LINE_NAMES, ys, us, strict=True)
     )
 
 
@@ -76,7 +71,7 @@ def dual_nicol_cell() -> Cell:
     return Cell(
         name="dual-nicol",
         areas=_FIVE_AREAS,
-        lines=_five_lines((0.8, 0.4, -0.4, -0.8)),
+        lines=_five_lines((0.8, 0.4, -0.4, -0.8), (200.0, 280.0, 360.0, 440.0)),
         hands=(
             _hand("left1", 0.9, a[0], (a[0], a[1]), "the left robot's left hand"),
             _hand("right1", 0.3, a[2], (a[1], a[2]), "the left robot's right hand"),
@@ -92,7 +87,7 @@ def three_arm_cell() -> Cell:
     return Cell(
         name="three-arm",
         areas=_FIVE_AREAS,
-        lines=_five_lines((0.45, 0.15, -0.15, -0.45)),
+        lines=_five_lines((0.45, 0.15, -0.15, -0.45), (240.0, 300.0, 340.0, 400.0)),
         hands=(
             _hand("left", 0.6, a[0], (a[0], a[1]), "the left arm"),
             _hand("middle", 0.0, a[2], (a[1], a[2], a[3]), "the middle arm"),

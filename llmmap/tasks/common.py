@@ -13,6 +13,7 @@ from llmmap.scene.fixed_points import HANDOVER_POSITIONS, hand_origins, handover
 from llmmap.scene.model import (
     Area,
     AreaLines,
+    BoundingBox,
     Cell,
     Frozen,
     Human,
@@ -89,11 +90,18 @@ class CellGeometry(Frozen):
     def lines_y(self) -> tuple[float, ...]:
         return tuple(line.y for line in self.cell.lines)
 
-    @property
-    def camera(self) -> Camera:
-        first, last = self.cell.lines[0], self.cell.lines[-1]
-        lines = AreaLines(left_y=first.y, right_y=last.y, left_u=first.u, right_u=last.u)
-        return Camera(lines=lines)
+    def camera_at(self, y: float) -> Camera:
+        """The default camera with the image columns of the two cell lines around y (beyond
+        the outer lines, the nearest two): a line on the table is seen at its own column, so
+        a detector box's centre lies in the area its object is in (NICOL: the default)."""
+        lines = self.cell.lines
+        i = next((k for k in range(len(lines) - 2) if y >= lines[k + 1].y), len(lines) - 2)
+        left, right = lines[i], lines[i + 1]
+        near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
+        return Camera(lines=near)
+
+    def bbox(self, position: Position, size: float) -> BoundingBox:
+        return bbox_for(position, size, self.camera_at(position.y))
 
     @property
     def shared_areas(self) -> tuple[str, ...]:
@@ -207,7 +215,7 @@ def make_object(
     geometry: CellGeometry = NICOL,
     **kw: object,
 ) -> SceneObject:
-    box = bbox_for(position, size, geometry.camera)
+    box = geometry.bbox(position, size)
     return SceneObject(name=name, kind=kind, position=position, bbox=box, **kw)
 
 
@@ -242,14 +250,14 @@ def serve_point(human: Human) -> ScenePoint:
     )
 
 
-def tray_before(human: Human) -> ScenePoint:
+def tray_before(human: Human, geometry: CellGeometry = NICOL) -> ScenePoint:
     at = in_front_of_human(human, TABLE_Z + 0.01)
     return ScenePoint(
         name="tray",
         kind=PointKind.TRAY,
         label="the tray in front of the human",
         position=at,
-        bbox=bbox_for(at, TRAY_SIZE),
+        bbox=geometry.bbox(at, TRAY_SIZE),
     )
 
 

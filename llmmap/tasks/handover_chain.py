@@ -9,7 +9,6 @@ import random
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
-from llmmap.scene.camera import bbox_for
 from llmmap.scene.model import Frozen, PointKind, Scene, ScenePoint
 from llmmap.tasks.common import (
     NICOL,
@@ -77,7 +76,7 @@ def generate(seed: int, geometry: CellGeometry = NICOL) -> Task:
         kind=PointKind.TRAY,
         label=f"{mat_said} at the {end_word} end of the table",
         position=at,
-        bbox=bbox_for(at, MAT_SIZE, geometry.camera),
+        bbox=geometry.bbox(at, MAT_SIZE),
     )
     size = SIZES[layout.kind]
     thing = make_object(

@@ -142,7 +142,7 @@ def _generate(seed: int, family: str, layout: Layout, geometry: CellGeometry) ->
         )
         for c, area in zip(blocks, areas, strict=True)
     )
-    tray = tray_before(human)
+    tray = tray_before(human, geometry)
     scene = Scene(
         objects=objects,
         points=(*geometry.hand_origins(), *geometry.handover_points(releasable=True), tray),
