@@ -6,6 +6,7 @@ made without pyplot, so no GUI backend is ever chosen and no global figure state
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -61,14 +62,26 @@ def lane_y(lane: int, n_lanes: int) -> float:
     return float(n_lanes - 1 - lane)
 
 
-def box_rect(box: Box, n_lanes: int, width: float, height: float) -> Rect:
-    """The box's rectangle in data units: one unit per step along x, one per lane along y."""
+def _lanes_rect(
+    step: int, top: int, bottom: int, n_lanes: int, width: float, height: float
+) -> Rect:
     return Rect(
-        x0=box.step + (1 - width) / 2,
-        x1=box.step + (1 + width) / 2,
-        y0=lane_y(box.bottom, n_lanes) - height / 2,
-        y1=lane_y(box.top, n_lanes) + height / 2,
+        x0=step + (1 - width) / 2,
+        x1=step + (1 + width) / 2,
+        y0=lane_y(bottom, n_lanes) - height / 2,
+        y1=lane_y(top, n_lanes) + height / 2,
     )
+
+
+def box_rect(box: Box, n_lanes: int, width: float, height: float) -> Rect:
+    """The box's rectangle in data units: one unit per step along x, one per lane along y,
+    from its top lane to its bottom one."""
+    return _lanes_rect(box.step, box.top, box.bottom, n_lanes, width, height)
+
+
+def segment_rects(box: Box, n_lanes: int, width: float, height: float) -> list[Rect]:
+    """The rectangles drawn for the box: one per run of neighbouring lanes it covers."""
+    return [_lanes_rect(box.step, t, b, n_lanes, width, height) for t, b in box.segments]
 
 
 def label_fontsize(boxes: list[Box], box_width_in: float, largest: float = 9.0) -> float:
@@ -88,38 +101,48 @@ def draw_boxes(
     fontsize: float,
     rounded: bool = False,
 ) -> dict[int, Rect]:
-    """Draw every box with its label; return each action's rectangle by its number."""
+    """Draw every box with its label; return each action's rectangle by its number.
+
+    A joint skill whose hands' lanes are not neighbours is drawn as a box in each run of its
+    lanes, joined by a dashed line behind the lanes between them."""
     from matplotlib.patches import FancyBboxPatch
 
     rects = {}
     style = "round,pad=0,rounding_size=0.08" if rounded else "square,pad=0"
     for b in boxes:
-        r = box_rect(b, n_lanes, width, height)
-        rects[b.index] = r
-        patch = FancyBboxPatch(
-            (r.x0, r.y0),
-            r.x1 - r.x0,
-            r.y1 - r.y0,
-            boxstyle=style,
-            facecolor=b.fill,
-            edgecolor=b.edge,
-            linewidth=1.2,
-            zorder=2,
-        )
-        # Ids as in plan.dot, so an SVG's box and label can be found per action.
-        patch.set_gid(f"a{b.index}")
-        ax.add_patch(patch)
-        text = ax.text(
-            r.xc,
-            r.yc,
-            b.label,
-            ha="center",
-            va="center",
-            fontsize=fontsize,
-            zorder=3,
-            linespacing=1.15,
-        )
-        text.set_gid(f"a{b.index}-label")
+        rects[b.index] = box_rect(b, n_lanes, width, height)
+        parts = segment_rects(b, n_lanes, width, height)
+        for k, r in enumerate(parts):
+            # Ids as in plan.dot, so an SVG's box and label can be found per action.
+            suffix = "" if k == 0 else f"-{k + 1}"
+            patch = FancyBboxPatch(
+                (r.x0, r.y0),
+                r.x1 - r.x0,
+                r.y1 - r.y0,
+                boxstyle=style,
+                facecolor=b.fill,
+                edgecolor=b.edge,
+                linewidth=1.2,
+                zorder=2,
+            )
+            patch.set_gid(f"a{b.index}{suffix}")
+            ax.add_patch(patch)
+            text = ax.text(
+                r.xc,
+                r.yc,
+                b.label,
+                ha="center",
+                va="center",
+                fontsize=fontsize,
+                zorder=3,
+                linespacing=1.15,
+            )
+            text.set_gid(f"a{b.index}-label{suffix}")
+        for upper, lower in zip(parts, parts[1:], strict=False):
+            (joined,) = ax.plot(
+                [upper.xc, lower.xc], [upper.y0, lower.y1], color=b.edge, lw=2, ls="--", zorder=1
+            )
+            joined.set_gid(f"a{b.index}-joined")
     return rects
 
 
@@ -165,10 +188,20 @@ def between_lanes(
     return start, end
 
 
-def lane_axis(ax: Axes, hands: tuple[str, ...], makespan: int) -> None:
+def lane_name(hand: str, spoken: str = "") -> str:
+    """A lane's name: the hand's in capitals, and under it how a person says it, if given."""
+    if not spoken:
+        return hand.upper()
+    return f"{hand.upper()}\n" + textwrap.fill(spoken, width=18)
+
+
+def lane_axis(
+    ax: Axes, hands: tuple[str, ...], makespan: int, spoken: dict[str, str] | None = None
+) -> None:
     """Name the lanes on the y axis and number the steps from 1 on the x axis."""
     n = len(hands)
-    ax.set_yticks([lane_y(i, n) for i in range(n)], [h.upper() for h in hands])
+    said = spoken or {}
+    ax.set_yticks([lane_y(i, n) for i in range(n)], [lane_name(h, said.get(h, "")) for h in hands])
     ax.set_xticks([t + 0.5 for t in range(makespan)], [str(t + 1) for t in range(makespan)])
     ax.set_xlim(0, max(makespan, 1))
     ax.set_ylim(-0.6, n - 0.4)

@@ -1,5 +1,5 @@
-"""The plan as a Gantt chart: a lane per hand over the steps, arrows where one hand waits on the
-other."""
+"""The plan as a Gantt chart: a lane per hand over the steps, arrows where one hand waits on
+another."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from llmmap.render.draw import (
     new_figure,
     save,
 )
-from llmmap.render.layout import cross_hand_edges, plan_boxes
+from llmmap.render.layout import cross_hand_edges, lane_hands, plan_boxes
 
 BOX_WIDTH = 0.88  # of a step
 BOX_HEIGHT = 0.62  # of a lane; the rest is the gap the cross-hand arrows run in
@@ -24,14 +24,21 @@ INCHES_PER_STEP = 1.25
 
 def plan_title(plan: ParallelPlan) -> str:
     joint = sum(len(a.hands) > 1 for a in plan.actions)
-    both = f", {joint} with both hands" if joint else ""
+    two = "both hands" if len(lane_hands(plan)) == 2 else "two hands"
+    both = f", {joint} with {two}" if joint else ""
     return f"makespan {plan.makespan} steps, {len(plan.actions)} actions{both}"
 
 
-def render_gantt(plan: ParallelPlan, paths: list[Path], title: str = "") -> list[Path]:
-    """Draw the chart once and save it to each path; the suffix picks PNG or SVG."""
+def render_gantt(
+    plan: ParallelPlan, paths: list[Path], title: str = "", spoken: dict[str, str] | None = None
+) -> list[Path]:
+    """Draw the chart once and save it to each path; the suffix picks PNG or SVG.
+
+    `spoken` gives how a person says a hand ("the left robot's left hand"), shown under the
+    name of its lane."""
     boxes = plan_boxes(plan)
-    n = len(plan.hands)
+    hands = lane_hands(plan)
+    n = len(hands)
     steps = max(plan.makespan, 1)
     fig = new_figure(1.2 + INCHES_PER_STEP * steps, 1.0 + 1.1 * n)
     ax = fig.add_subplot()
@@ -40,8 +47,9 @@ def render_gantt(plan: ParallelPlan, paths: list[Path], title: str = "") -> list
     for a, b in cross_hand_edges(plan):
         start, end = between_lanes(boxes[a], boxes[b], rects[a], rects[b], inset=0.12)
         arrow(ax, start, end, "#333333", f"a{a}-a{b}", zorder=4)
-    lane_axis(ax, plan.hands, plan.makespan)
+    lane_axis(ax, hands, plan.makespan, spoken)
     ax.set_xlabel("step")
     heading = f"{title}\n" if title else ""
-    ax.set_title(f"{heading}{plan_title(plan)}; arrows: one hand waits for the other", fontsize=10)
+    other = "the other" if n == 2 else "another"
+    ax.set_title(f"{heading}{plan_title(plan)}; arrows: one hand waits for {other}", fontsize=10)
     return [save(fig, p) for p in paths]

@@ -23,7 +23,7 @@ from llmmap.render.draw import (
     new_figure,
     save,
 )
-from llmmap.render.layout import Box, colours, plan_boxes
+from llmmap.render.layout import Box, colours, hand_colours, lane_hands, plan_boxes
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -57,8 +57,9 @@ def plan_dot(plan: ParallelPlan) -> str:
         first = sum(len(s) for s in plan.steps[:t])
         names = " ".join(f"a{first + i};" for i in range(len(step)))
         lines.append(f"  subgraph step_{t + 1} {{ rank=same; {names} }}")
+    palette = hand_colours(lane_hands(plan))
     for n, t, action in plan.numbered():
-        fill, edge = colours(action.hands)
+        fill, edge = colours(action.hands, palette)
         label = f"{n}: {action.action}\n{' '.join(action.args)}\nstep {t + 1}"
         lines.append(f'  a{n} [label={_quote(label)}, fillcolor="{fill}", color="{edge}"];')
     for a, b in plan.order:
@@ -87,10 +88,13 @@ def _draw_edge(ax: Axes, src: Box, dst: Box, rs: Rect, rd: Rect, n_lanes: int, c
     arrow(ax, (rs.xc, ys), (rd.xc, yd), colour, gid, rad=-rad if over else rad)
 
 
-def render_graph_svg(plan: ParallelPlan, path: Path, title: str = "") -> Path:
+def render_graph_svg(
+    plan: ParallelPlan, path: Path, title: str = "", spoken: dict[str, str] | None = None
+) -> Path:
     """Draw the partial-order graph with a layered layout: x by step, y by hand lane."""
     boxes = plan_boxes(plan)
-    n = len(plan.hands)
+    hands = lane_hands(plan)
+    n = len(hands)
     steps = max(plan.makespan, 1)
     fig = new_figure(1.2 + INCHES_PER_STEP * steps, 1.6 + 1.3 * n)
     ax = fig.add_subplot()
@@ -99,7 +103,7 @@ def render_graph_svg(plan: ParallelPlan, path: Path, title: str = "") -> Path:
     for a, b in plan.order:
         colour = SAME_HAND_EDGE if _shares_hand(plan, a, b) else CROSS_HAND_EDGE
         _draw_edge(ax, boxes[a], boxes[b], rects[a], rects[b], n, colour)
-    lane_axis(ax, plan.hands, plan.makespan)
+    lane_axis(ax, hands, plan.makespan, spoken)
     ax.set_ylim(-0.9, n - 0.1)  # room for the arcs of edges that skip steps
     ax.set_xlabel("step")
     heading = f"{title}\n" if title else ""

@@ -1,7 +1,8 @@
 """Where each action of a plan goes in a picture, and what it is called there; no drawing here.
 
-Lanes are numbered from the top: the plan's first hand (LEFT) is lane 0, as in the paper's
-Fig. 1 where left-hand actions are light blue and right-hand ones red.
+Lanes are numbered from the top: the plan's first hand (LEFT on NICOL) is lane 0, one lane per
+hand in the plan's (the cell's) order.  Every hand has a colour of its own: `left` and `right`
+keep the paper's Fig. 1 light blue and red, other hands take the next free colour of a palette.
 """
 
 from __future__ import annotations
@@ -14,6 +15,18 @@ from llmmap.problem.initial_state import spot_name
 
 HAND_FILL = {"left": "#b3d4f5", "right": "#f7b7b2"}
 HAND_EDGE = {"left": "#2b6cb0", "right": "#c0392b"}
+# (fill, edge) for hands of any other name, in the order they are handed out: the paper's two
+# first, then colours apart from both and from the joint skills' purple.
+PALETTE = (
+    ("#b3d4f5", "#2b6cb0"),  # light blue
+    ("#f7b7b2", "#c0392b"),  # red
+    ("#b9e4c4", "#1e8449"),  # green
+    ("#fbd3a4", "#ca6f1e"),  # orange
+    ("#f9ef9f", "#9a7d0a"),  # yellow
+    ("#aee6e6", "#148f8f"),  # teal
+    ("#f5b9dc", "#b03a7a"),  # pink
+    ("#d9c3a5", "#7e5109"),  # brown
+)
 JOINT_FILL = "#d3b8e6"
 JOINT_EDGE = "#6c3483"
 OTHER_FILL = "#dddddd"
@@ -44,6 +57,18 @@ class Box:
     @property
     def joint(self) -> bool:
         return len(self.lanes) > 1
+
+    @property
+    def segments(self) -> tuple[tuple[int, int], ...]:
+        """The runs of neighbouring lanes the box covers, as (top, bottom): one run unless a
+        joint skill's hands have another hand's lane between them, which it must not cover."""
+        runs: list[tuple[int, int]] = []
+        for lane in self.lanes:
+            if runs and lane == runs[-1][1] + 1:
+                runs[-1] = (runs[-1][0], lane)
+            else:
+                runs.append((lane, lane))
+        return tuple(runs)
 
     @property
     def label(self) -> str:
@@ -77,23 +102,67 @@ def _object_and_detail(action: PlanAction) -> tuple[str | None, str | None]:
     return obj, None
 
 
-def colours(hands: tuple[str, ...]) -> tuple[str, str]:
-    """Return (fill, edge) for an action done by these hands."""
+def _extra_colour(k: int) -> tuple[str, str]:
+    """The k-th colour past the palette: hues spread by the golden angle, light fill, dark edge."""
+    from colorsys import hls_to_rgb
+
+    hue = (0.13 + 0.382 * k) % 1.0
+
+    def hex_of(lightness: float, saturation: float) -> str:
+        r, g, b = hls_to_rgb(hue, lightness, saturation)
+        return f"#{round(r * 255):02x}{round(g * 255):02x}{round(b * 255):02x}"
+
+    return hex_of(0.82, 0.6), hex_of(0.35, 0.7)
+
+
+def hand_colours(hands: tuple[str, ...]) -> dict[str, tuple[str, str]]:
+    """Return (fill, edge) per hand: `left` and `right` the paper's, the others in order the
+    palette's free colours, then generated ones, so any number of hands get distinct colours."""
+    fixed = {h: (HAND_FILL[h], HAND_EDGE[h]) for h in hands if h in HAND_FILL}
+    free = iter([c for c in PALETTE if c not in fixed.values()])
+    out, extra = {}, 0
+    for h in hands:
+        if h in fixed:
+            out[h] = fixed[h]
+            continue
+        colour = next(free, None)
+        if colour is None:
+            colour, extra = _extra_colour(extra), extra + 1
+        out[h] = colour
+    return out
+
+
+def colours(
+    hands: tuple[str, ...], palette: dict[str, tuple[str, str]] | None = None
+) -> tuple[str, str]:
+    """Return (fill, edge) for an action done by these hands, by the plan's `hand_colours`."""
     if len(hands) > 1:
         return JOINT_FILL, JOINT_EDGE
-    if len(hands) == 1 and hands[0] in HAND_FILL:
-        return HAND_FILL[hands[0]], HAND_EDGE[hands[0]]
+    palette = hand_colours(hands) if palette is None else palette
+    if len(hands) == 1 and hands[0] in palette:
+        return palette[hands[0]]
     return OTHER_FILL, OTHER_EDGE
+
+
+def lane_hands(plan: ParallelPlan) -> tuple[str, ...]:
+    """The hands with a lane: the plan's, in its order, then any hand an action names that the
+    plan does not list (a file written by hand), in the order they first act."""
+    lanes = list(plan.hands)
+    for action in plan.actions:
+        lanes += [h for h in action.hands if h not in lanes]
+    return tuple(lanes)
 
 
 def plan_boxes(plan: ParallelPlan) -> list[Box]:
     """Return a box per action, in the flattened numbering that `order` uses."""
     boxes = []
-    all_lanes = tuple(range(len(plan.hands)))
+    hands = lane_hands(plan)
+    palette = hand_colours(hands)
+    all_lanes = tuple(range(len(hands)))
     for n, t, action in plan.numbered():
-        lanes = tuple(sorted(plan.hands.index(h) for h in action.hands if h in plan.hands))
+        lanes = tuple(sorted(hands.index(h) for h in action.hands))
         obj, detail = _object_and_detail(action)
-        fill, edge = colours(action.hands)
+        fill, edge = colours(action.hands, palette)
         boxes.append(Box(n, t, lanes or all_lanes, action.action, obj, detail, fill, edge))
     return boxes
 

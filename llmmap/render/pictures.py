@@ -23,12 +23,14 @@ def render_plan_pictures(plan: ParallelPlan, task: Task, out_dir: str | Path) ->
     title = f"{task.family} seed {task.seed}"
     if task.family == CUSTOM_FAMILY:  # a user's scene: their words say what it is
         title = task.instruction[:80] or "your scene"
-    png, svg = render_gantt(plan, [out / "gantt.png", out / "gantt.svg"], title)
+    # Lanes say how a person calls a hand where the cell says it ("the left robot's left hand").
+    spoken = {h.name: h.label for h in task.scene.robot_cell.hands if h.label}
+    png, svg = render_gantt(plan, [out / "gantt.png", out / "gantt.svg"], title, spoken)
     written = {"gantt.png": png, "gantt.svg": svg}
     dot = out / "plan.dot"
     dot.write_text(plan_dot(plan))
     written["plan.dot"] = dot
-    written["plan.svg"] = render_graph_svg(plan, out / "plan.svg", title)
+    written["plan.svg"] = render_graph_svg(plan, out / "plan.svg", title, spoken)
     written["scene.png"] = render_scene(task.scene, out / "scene.png", title)
     graphviz = render_dot_with_graphviz(dot, out / "plan.graphviz.svg")
     if graphviz is not None:

@@ -1,5 +1,9 @@
 """The scene from above, oriented as the robot's camera sees it: the robot's left hand on the
-picture's left, the far edge of the table (where the human stands) at the top."""
+picture's left, the far edge of the table (where the human stands) at the top.
+
+The table, its areas and lines and the hands' mounts are the scene's own cell: an area is
+shaded in the colour of the one hand that reaches it (the hands' colours of the Gantt chart),
+or in the joint skills' purple where several hands reach it, and says which."""
 
 from __future__ import annotations
 
@@ -8,10 +12,20 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from llmmap.render.draw import new_figure, save
-from llmmap.render.layout import HAND_EDGE, HAND_FILL, JOINT_FILL
+from llmmap.render.layout import JOINT_FILL, OTHER_FILL, hand_colours
 from llmmap.scene.camera import Camera
-from llmmap.scene.model import Area, AreaLines, PointKind, Scene, SceneObject, ScenePoint
-from llmmap.scene.recognizer import recognize
+from llmmap.scene.model import (
+    AreaLines,
+    BoundingBox,
+    Cell,
+    PointKind,
+    Position,
+    Scene,
+    SceneObject,
+    ScenePoint,
+    nicol_cell,
+)
+from llmmap.scene.recognizer import Recognition, recognize
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -33,6 +47,10 @@ NO_COLOUR = "#bbbbbb"
 LABEL_SIZE = 7.5
 TEXT_COLOUR = "#222222"
 LABEL_MARGIN_PT = 2.0  # clear space kept around a label
+MOUNT_TOLERANCE_M = 0.01  # a hand origin this close to a mount stands for the mount
+# The picture is drawn for NICOL's 1.6 m by 0.7 m table and grows with a larger one.
+BASE_FIGURE_IN = (10.0, 6.0)
+BASE_TABLE_M = (1.6, 0.7)
 
 
 @dataclass(frozen=True)
@@ -48,7 +66,22 @@ class Mark:
     edge_width: float = 1.0
 
 
-def _object_mark(o: SceneObject, on_line: Area | None, lines: AreaLines) -> Mark:
+def seen_at(box: BoundingBox, cell: Cell) -> Position:
+    """Where the default camera sees a box's centre, with the image columns of the cell's lines.
+
+    Between two lines (or beyond the outer ones) y follows those two lines' columns; a cell
+    with fewer than two lines has NICOL's scale."""
+    lines = sorted(cell.lines, key=lambda line: line.u)
+    if len(lines) < 2:
+        return Camera().seen_at(box)
+    u = box.u_centre
+    i = next((k for k in range(len(lines) - 2) if u <= lines[k + 1].u), len(lines) - 2)
+    left, right = lines[i], lines[i + 1]
+    near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
+    return Camera(lines=near).seen_at(box)
+
+
+def _object_mark(o: SceneObject, on_line: Recognition | None, cell: Cell) -> Mark:
     from matplotlib.colors import is_color_like
 
     marker, size = OBJECT_MARKERS.get(o.kind, UNKNOWN_OBJECT_MARKER)
@@ -56,44 +89,114 @@ def _object_mark(o: SceneObject, on_line: Area | None, lines: AreaLines) -> Mark
     label = f"{o.name} (water)" if o.has_water else o.name
     # On a line the picture cannot tell which area counts; the recognizer's answer can.
     if on_line is not None:
-        label += f" [{on_line.value}]"
+        label += f" [{on_line.area.value if on_line.area else on_line.area_name}]"
     # A detector may give only a box: drawn where the default camera sees its centre.
-    at = o.position or Camera(lines=lines).seen_at(o.bbox)
+    at = o.position or seen_at(o.bbox, cell)
     return Mark(at.y, at.x, marker, size, face, label)
 
 
-def _point_mark(p: ScenePoint) -> Mark:
+def _hand_of_origin(p: ScenePoint, cell: Cell) -> str:
+    """The hand a resting point belongs to: by its name (`left_origin`), else the nearest mount."""
+    for hand in cell.hands:
+        if p.name == f"{hand.name}_origin":
+            return hand.name
+    nearest = min(
+        cell.hands, key=lambda h: (h.mount.y - p.position.y) ** 2 + (h.mount.x - p.position.x) ** 2
+    )
+    return nearest.name
+
+
+def _point_mark(p: ScenePoint, cell: Cell, edges: dict[str, str]) -> Mark:
     y, x = p.position.y, p.position.x
     if p.kind == PointKind.HAND_ORIGIN:
-        side = "left" if y > 0 else "right"
-        return Mark(y, x, *ORIGIN_MARKER, HAND_EDGE[side], p.name)
+        return Mark(y, x, *ORIGIN_MARKER, edges[_hand_of_origin(p, cell)], p.name)
     # "handover_1" or "store_point" already say what they are; "tray" does not need to.
     kind_word = p.kind.value.split("_")[-1]
     label = p.name if kind_word in p.name else f"{p.name} ({p.kind.value})"
     return Mark(y, x, *POINT_MARKER, TEXT_COLOUR, label, edge_width=2.0)
 
 
-def _shade_areas(ax: Axes, scene: Scene) -> None:
-    t, lines = scene.table, scene.lines
-    bands = (
-        ("LEFT area", lines.left_y, t.y_max, HAND_FILL["left"]),
-        ("overlap", lines.right_y, lines.left_y, JOINT_FILL),
-        ("RIGHT area", t.y_min, lines.right_y, HAND_FILL["right"]),
-    )
-    for name, lo, hi, fill in bands:
+def _mount_marks(scene: Scene, edges: dict[str, str]) -> list[Mark]:
+    """A mark with the hand's name at each mount that no hand origin of the scene stands on."""
+    origins = [p.position for p in scene.points_of(PointKind.HAND_ORIGIN)]
+
+    def marked(at: Position) -> bool:
+        return any(
+            abs(o.x - at.x) <= MOUNT_TOLERANCE_M and abs(o.y - at.y) <= MOUNT_TOLERANCE_M
+            for o in origins
+        )
+
+    return [
+        Mark(h.mount.y, h.mount.x, *ORIGIN_MARKER, edges[h.name], h.name)
+        for h in scene.robot_cell.hands
+        if not marked(h.mount)
+    ]
+
+
+def area_caption(cell: Cell, area: str) -> str:
+    """Which hands reach an area: 'LEFT area' for one, 'overlap' for all, else who meet there."""
+    hands = [h.upper() for h in cell.hands_reaching(area)]
+    if not hands:
+        return "no hand"
+    if len(hands) == 1:
+        return f"{hands[0]} area"
+    if len(hands) == len(cell.hands):
+        return "overlap"
+    return "overlap\n" + " + ".join(hands)
+
+
+def area_fill(cell: Cell, area: str, fills: dict[str, str]) -> str:
+    """The hand's colour where one hand reaches, the joint skills' where several meet."""
+    hands = cell.hands_reaching(area)
+    if len(hands) == 1:
+        return fills[hands[0]]
+    return JOINT_FILL if hands else OTHER_FILL
+
+
+def _area_bands(scene: Scene) -> list[tuple[str, float, float]]:
+    """(area, low y, high y) of each area, cut to the table."""
+    t, cell = scene.table, scene.robot_cell
+    cuts = [t.y_max, *(line.y for line in cell.lines), t.y_min]
+    bands = []
+    for i, area in enumerate(cell.area_names):
+        hi, lo = min(cuts[i], t.y_max), max(cuts[i + 1], t.y_min)
+        if hi > lo:
+            bands.append((area, lo, hi))
+    return bands
+
+
+def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> None:
+    t, cell = scene.table, scene.robot_cell
+    # NICOL's areas need no PDDL names under the caption; another cell's plans name theirs.
+    named = cell.area_names != nicol_cell().area_names
+    for area, lo, hi in _area_bands(scene):
+        fill = area_fill(cell, area, fills)
         ax.fill_between([lo, hi], t.x_min, t.x_max, color=fill, alpha=0.45, lw=0, zorder=0)
-        ax.text(
+        caption = ax.text(
             (lo + hi) / 2,
             t.x_max - 0.015,
-            name,
+            area_caption(cell, area),
             ha="center",
             va="top",
             fontsize=9,
             color="#444444",
             zorder=1,
         )
-    for y in (lines.left_y, lines.right_y):
-        ax.plot([y, y], [t.x_min, t.x_max], color="black", lw=2, zorder=1)
+        caption.set_gid(f"area-{area}")
+        if named:
+            ax.text(
+                (lo + hi) / 2,
+                t.x_min + 0.015,
+                area,
+                ha="center",
+                va="bottom",
+                fontsize=7,
+                color="#666666",
+                zorder=1,
+            )
+    for line in cell.lines:
+        if t.y_min < line.y < t.y_max:
+            ax.plot([line.y, line.y], [t.x_min, t.x_max], color="black", lw=2, zorder=1)
     ax.plot(
         [t.y_min, t.y_max, t.y_max, t.y_min, t.y_min],
         [t.x_min, t.x_min, t.x_max, t.x_max, t.x_min],
@@ -113,14 +216,21 @@ def _draw_human(ax: Axes, scene: Scene) -> None:
 
 
 def _draw_robot(ax: Axes, scene: Scene) -> None:
+    """The robot's body behind the table: between its outer mounts (0.15 m in), 0.6 m at least."""
     from matplotlib.patches import FancyBboxPatch
 
+    cell = scene.robot_cell
     x = scene.table.x_min - 0.09
+    ys = [h.mount.y for h in cell.hands]
+    lo, hi = min(ys) + 0.15, max(ys) - 0.15
+    if hi - lo < 0.6:
+        lo, hi = (lo + hi) / 2 - 0.3, (lo + hi) / 2 + 0.3
     box = FancyBboxPatch(
-        (-0.3, x - 0.03), 0.6, 0.06, boxstyle="round,pad=0.01", color="#95a5a6", zorder=2
+        (lo, x - 0.03), hi - lo, 0.06, boxstyle="round,pad=0.01", color="#95a5a6", zorder=2
     )
     ax.add_patch(box)
-    ax.text(0, x, "robot", ha="center", va="center", fontsize=9, zorder=3)
+    name = "robot" if cell.name == "nicol" else f"robot cell {cell.name}"
+    ax.text((lo + hi) / 2, x, name, ha="center", va="center", fontsize=9, zorder=3)
 
 
 def _draw_marks(ax: Axes, marks: list[Mark]) -> tuple[list[Line2D], list[Annotation]]:
@@ -193,7 +303,7 @@ def _place_labels(
         taken.append(label.get_window_extent(renderer))
 
 
-def _legend(ax: Axes) -> None:
+def _legend(ax: Axes, cell: Cell, edges: dict[str, str]) -> None:
     from matplotlib.lines import Line2D
 
     def proxy(marker: str, size: float, label: str, face: str = "white") -> Line2D:
@@ -213,8 +323,13 @@ def _legend(ax: Axes) -> None:
     handles = [proxy(m, s, kind) for kind, (m, s) in OBJECT_MARKERS.items()]
     handles += [
         proxy(*POINT_MARKER, "point"),
-        proxy(*ORIGIN_MARKER, "hand origin", face=HAND_EDGE["left"]),
+        proxy(*ORIGIN_MARKER, "hand origin", face=edges[cell.hand_names[0]]),
     ]
+    # Where the cell says how a person calls a hand, the legend pairs its colour and both names.
+    if any(h.label for h in cell.hands):
+        handles += [
+            proxy(*ORIGIN_MARKER, f"{h.name}: {h.spoken}", face=edges[h.name]) for h in cell.hands
+        ]
     ax.legend(
         handles=handles,
         loc="upper left",
@@ -227,16 +342,23 @@ def _legend(ax: Axes) -> None:
 
 
 def render_scene(scene: Scene, path: str | Path, title: str = "") -> Path:
-    """Draw the table from above with areas, objects, points, the human and the robot."""
-    t = scene.table
-    fig = new_figure(10, 6)
+    """Draw the table from above with the cell's areas, objects, points, the human and the
+    robot's hands."""
+    t, cell = scene.table, scene.robot_cell
+    colours = hand_colours(cell.hand_names)
+    fills = {h: fill for h, (fill, _) in colours.items()}
+    edges = {h: edge for h, (_, edge) in colours.items()}
+    grow_w = max(1.0, (t.y_max - t.y_min) / BASE_TABLE_M[0])
+    grow_h = max(1.0, (t.x_max - t.x_min) / BASE_TABLE_M[1])
+    fig = new_figure(BASE_FIGURE_IN[0] * grow_w, BASE_FIGURE_IN[1] * grow_h)
     ax = fig.add_subplot()
-    _shade_areas(ax, scene)
+    _shade_areas(ax, scene, fills)
     _draw_robot(ax, scene)
     _draw_human(ax, scene)
-    on_line = {r.name: r.area for r in recognize(scene).straddling}
-    marks = [_object_mark(o, on_line.get(o.name), scene.lines) for o in scene.objects]
-    marks += [_point_mark(p) for p in scene.points]
+    on_line = {r.name: r for r in recognize(scene).straddling}
+    marks = [_object_mark(o, on_line.get(o.name), cell) for o in scene.objects]
+    marks += [_point_mark(p, cell, edges) for p in scene.points]
+    marks += _mount_marks(scene, edges)
     dots, labels = _draw_marks(ax, marks)
     xs = [t.x_min - 0.14, t.x_max + 0.05, scene.human.position.x + 0.12]
     ax.set_ylim(min(xs), max(xs))
@@ -244,7 +366,7 @@ def render_scene(scene: Scene, path: str | Path, title: str = "") -> Path:
     ax.set_aspect("equal")
     ax.set_xlabel("y (m): robot's left ←   → robot's right")
     ax.set_ylabel("x (m): back, at the robot → front")
-    _legend(ax)
+    _legend(ax, cell, edges)
     heading = f"{title}\n" if title else ""
     ax.set_title(
         f"{heading}table from above, as the robot's camera sees it; "

@@ -1,4 +1,5 @@
-"""The plan as a terminal table: one row per step, a LEFT and a RIGHT column."""
+"""The plan as a terminal table: one row per step, a column per hand in the cell's order (LEFT
+and RIGHT on NICOL)."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from llmmap.pddl.writer import goal_to_pddl
 from llmmap.pipeline import PlanningRun
 from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.goal import goal_in_words
+from llmmap.render.layout import lane_hands
 from llmmap.scene.model import Scene
 from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
@@ -18,16 +20,28 @@ def _label(action: PlanAction) -> str:
     return f"{action.action}({', '.join(action.args)})"
 
 
-def steps_table(plan: ParallelPlan) -> Table:
-    table = Table("step", "LEFT", "RIGHT", title=f"{plan.makespan} parallel steps")
+def _joint_label(action: PlanAction, hands: tuple[str, ...]) -> str:
+    """A joint skill, in each of its hands' columns: the columns say which hands, so its hand
+    arguments are left out, and the hands named after it where the cell has more than two."""
+    args = [a for a in action.args if a not in action.hands]
+    together = "both hands" if len(hands) == 2 else " + ".join(action.hands)
+    return f"[bold]{action.action}({', '.join(args)})[/bold] ({together})"
+
+
+def steps_table(plan: ParallelPlan, spoken: dict[str, str] | None = None) -> Table:
+    """One row per step, one column per hand; `spoken` puts how a person says a hand under its
+    name in the header."""
+    hands = lane_hands(plan)
+    said = spoken or {}
+    headers = [f"{h.upper()}\n{said[h]}" if said.get(h) else h.upper() for h in hands]
+    table = Table("step", *headers, title=f"{plan.makespan} parallel steps")
     for t, step in enumerate(plan.steps, start=1):
-        cells = {hand: "" for hand in plan.hands}
+        cells = dict.fromkeys(hands, "")
         for action in step:
-            if len(action.hands) > 1:
-                cells = {hand: f"[bold]{_label(action)}[/bold] (both hands)" for hand in plan.hands}
+            label = _joint_label(action, hands) if len(action.hands) > 1 else _label(action)
             for hand in action.hands:
-                cells[hand] = cells[hand] or _label(action)
-        table.add_row(str(t), *(cells[h] for h in plan.hands))
+                cells[hand] = "\n".join(filter(None, (cells[hand], label)))
+        table.add_row(str(t), *(cells[h] for h in hands))
     return table
 
 
@@ -53,7 +67,8 @@ def print_run(
         console.print(f"instruction: {task.instruction}", highlight=False, markup=False)
     if run.problem_pddl is not None:
         print_goal(console, task.scene, run.problem_pddl)
-    console.print(steps_table(run.plan))
+    spoken = {h.name: h.label for h in task.scene.robot_cell.hands if h.label}
+    console.print(steps_table(run.plan, spoken))
     optimal = (
         "proven minimal" if stats.makespan_optimal else f"lower bound {stats.makespan_lower_bound}"
     )
