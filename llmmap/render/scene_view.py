@@ -23,6 +23,7 @@ from llmmap.scene.model import (
     Scene,
     SceneObject,
     ScenePoint,
+    Table,
     nicol_cell,
 )
 from llmmap.scene.recognizer import Recognition, recognize
@@ -47,6 +48,8 @@ NO_COLOUR = "#bbbbbb"
 LABEL_SIZE = 7.5
 TEXT_COLOUR = "#222222"
 LABEL_MARGIN_PT = 2.0  # clear space kept around a label
+AREA_ALPHA = 0.45
+STRIPE_M = 0.04  # width of the stripes of an area some (not all) hands share
 MOUNT_TOLERANCE_M = 0.01  # a hand origin this close to a mount stands for the mount
 # The picture is drawn for NICOL's 1.6 m by 0.7 m table and grows with a larger one.
 BASE_FIGURE_IN = (10.0, 6.0)
@@ -145,12 +148,52 @@ def area_caption(cell: Cell, area: str) -> str:
     return "overlap\n" + " + ".join(hands)
 
 
-def area_fill(cell: Cell, area: str, fills: dict[str, str]) -> str:
-    """The hand's colour where one hand reaches, the joint skills' where several meet."""
+def area_fills(cell: Cell, area: str, fills: dict[str, str]) -> list[str]:
+    """The colours an area is shaded in: its one hand's; the joint skills' purple where every
+    hand of the cell reaches it; else stripes of the colours of the hands that meet there."""
     hands = cell.hands_reaching(area)
+    if not hands:
+        return [OTHER_FILL]
     if len(hands) == 1:
-        return fills[hands[0]]
-    return JOINT_FILL if hands else OTHER_FILL
+        return [fills[hands[0]]]
+    if len(hands) == len(cell.hands):
+        return [JOINT_FILL]
+    return [fills[h] for h in hands]
+
+
+def _shade_band(ax: Axes, lo: float, hi: float, t: Table, colours: list[str]) -> None:
+    """Fill the band in one colour, or in diagonal stripes of several, one after the other."""
+    from matplotlib.colors import to_rgb
+    from matplotlib.patches import Polygon, Rectangle
+
+    if len(colours) == 1:
+        ax.fill_between(
+            [lo, hi], t.x_min, t.x_max, color=colours[0], alpha=AREA_ALPHA, lw=0, zorder=0
+        )
+        return
+    # Stripes are opaque, in the colour the single fills show over the white page, so that
+    # they do not blend with the stripe under them.
+    shades = [
+        tuple(AREA_ALPHA * c + (1 - AREA_ALPHA) for c in to_rgb(colour)) for colour in colours
+    ]
+    ax.fill_between([lo, hi], t.x_min, t.x_max, color=shades[0], lw=0, zorder=0)
+    clip = Rectangle((lo, t.x_min), hi - lo, t.x_max - t.x_min, transform=ax.transData)
+    depth = t.x_max - t.x_min
+    start = lo - depth
+    for k in range(int((hi - start) / STRIPE_M) + 1):
+        if k % len(shades) == 0:  # the base fill's own stripe
+            continue
+        shade = shades[k % len(shades)]
+        y0 = start + k * STRIPE_M
+        corners = [
+            (y0, t.x_min),
+            (y0 + STRIPE_M, t.x_min),
+            (y0 + STRIPE_M + depth, t.x_max),
+            (y0 + depth, t.x_max),
+        ]
+        stripe = Polygon(corners, closed=True, color=shade, lw=0, zorder=0)
+        ax.add_patch(stripe)
+        stripe.set_clip_path(clip)
 
 
 def _area_bands(scene: Scene) -> list[tuple[str, float, float]]:
@@ -170,28 +213,30 @@ def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> None:
     # NICOL's areas need no PDDL names under the caption; another cell's plans name theirs.
     named = cell.area_names != nicol_cell().area_names
     for area, lo, hi in _area_bands(scene):
-        fill = area_fill(cell, area, fills)
-        ax.fill_between([lo, hi], t.x_min, t.x_max, color=fill, alpha=0.45, lw=0, zorder=0)
-        caption = ax.text(
+        _shade_band(ax, lo, hi, t, area_fills(cell, area, fills))
+        caption = area_caption(cell, area)
+        text = ax.text(
             (lo + hi) / 2,
             t.x_max - 0.015,
-            area_caption(cell, area),
+            caption,
             ha="center",
             va="top",
             fontsize=9,
             color="#444444",
             zorder=1,
         )
-        caption.set_gid(f"area-{area}")
-        if named:
-            ax.text(
-                (lo + hi) / 2,
-                t.x_min + 0.015,
+        text.set_gid(f"area-{area}")
+        if named:  # the PDDL name, in small type under the caption
+            below = -(caption.count("\n") + 1) * 9 * 1.2 - 1
+            ax.annotate(
                 area,
+                ((lo + hi) / 2, t.x_max - 0.015),
+                xytext=(0, below),
+                textcoords="offset points",
                 ha="center",
-                va="bottom",
+                va="top",
                 fontsize=7,
-                color="#666666",
+                color="#555555",
                 zorder=1,
             )
     for line in cell.lines:
@@ -321,15 +366,14 @@ def _legend(ax: Axes, cell: Cell, edges: dict[str, str]) -> None:
         )
 
     handles = [proxy(m, s, kind) for kind, (m, s) in OBJECT_MARKERS.items()]
-    handles += [
-        proxy(*POINT_MARKER, "point"),
-        proxy(*ORIGIN_MARKER, "hand origin", face=edges[cell.hand_names[0]]),
-    ]
+    handles.append(proxy(*POINT_MARKER, "point"))
     # Where the cell says how a person calls a hand, the legend pairs its colour and both names.
     if any(h.label for h in cell.hands):
         handles += [
             proxy(*ORIGIN_MARKER, f"{h.name}: {h.spoken}", face=edges[h.name]) for h in cell.hands
         ]
+    else:
+        handles.append(proxy(*ORIGIN_MARKER, "hand origin", face=edges[cell.hand_names[0]]))
     ax.legend(
         handles=handles,
         loc="upper left",

@@ -24,7 +24,8 @@ def _joint_label(action: PlanAction, hands: tuple[str, ...]) -> str:
     """A joint skill, in each of its hands' columns: the columns say which hands, so its hand
     arguments are left out, and the hands named after it where the cell has more than two."""
     args = [a for a in action.args if a not in action.hands]
-    together = "both hands" if len(hands) == 2 else " + ".join(action.hands)
+    named = [h for h in hands if h in action.hands]  # in the columns' order
+    together = "both hands" if len(hands) == 2 else " + ".join(named)
     return f"[bold]{action.action}({', '.join(args)})[/bold] ({together})"
 
 

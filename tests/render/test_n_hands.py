@@ -1,0 +1,284 @@
+"""Pictures and tables of plans on cells with three and four hands (hand-written plan/1 files:
+joint skills name their two hands first, in the cell's order)."""
+
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from rich.console import Console
+
+from llmmap.formats import read_plan, read_task
+from llmmap.plan.model import ParallelPlan, PlanAction
+from llmmap.render import graph
+from llmmap.render.draw import segment_rects
+from llmmap.render.layout import (
+    HAND_FILL,
+    JOINT_FILL,
+    OTHER_FILL,
+    hand_colours,
+    lane_hands,
+    plan_boxes,
+)
+from llmmap.render.pictures import render_plan_pictures, render_scene
+from llmmap.render.scene_view import area_caption, area_fills, seen_at
+from llmmap.render.terminal import steps_table
+from llmmap.scene.cells import shipped_cell
+from llmmap.scene.model import BoundingBox, Scene, nicol_cell
+
+FIXTURES = Path(__file__).parent / "fixtures"
+SVG_NS = "{http://www.w3.org/2000/svg}"
+
+
+def load(name: str):
+    return read_plan(FIXTURES / f"{name}.plan.json"), read_task(FIXTURES / f"{name}.task.json")
+
+
+@pytest.fixture(autouse=True)
+def no_graphviz(monkeypatch):
+    monkeypatch.setattr(graph.shutil, "which", lambda _: None)
+
+
+def pixels(png: Path):
+    """The picture's pixels as 0..255 RGB integers, one row per pixel."""
+    import matplotlib.image
+
+    rgb = matplotlib.image.imread(png)[..., :3]
+    return (rgb * 255).round().astype(int).reshape(-1, 3)
+
+
+def rgb(colour: str) -> tuple[int, int, int]:
+    return tuple(int(colour[i : i + 2], 16) for i in (1, 3, 5))
+
+
+def on_white(colour: str, alpha: float = 0.45) -> tuple[int, int, int]:
+    """The colour a fill of this alpha shows over the white page."""
+    return tuple(round(alpha * c + (1 - alpha) * 255) for c in rgb(colour))
+
+
+def count(px, colour: tuple[int, int, int], tolerance: int = 0) -> int:
+    import numpy as np
+
+    return int((np.abs(px - np.array(colour)).max(axis=1) <= tolerance).sum())
+
+
+def svg_texts(svg: Path) -> list[str]:
+    return [t.text or "" for t in ET.parse(svg).iter(f"{SVG_NS}text")]
+
+
+def svg_fill(svg: Path, gid: str) -> str:
+    group = ET.parse(svg).getroot().find(f".//{SVG_NS}g[@id='{gid}']")
+    assert group is not None, f"nothing drawn with id {gid} in {svg.name}"
+    return re.search(r"fill: (#[0-9a-f]{6})", group.find(f"{SVG_NS}path").get("style"))[1]
+
+
+# --- colours ---------------------------------------------------------------------------
+
+
+def test_left_and_right_keep_the_papers_colours_in_any_cell():
+    for hands in (("left", "right"), ("left", "middle", "right"), ("right", "x", "left")):
+        colours = hand_colours(hands)
+        assert colours["left"][0] == HAND_FILL["left"]
+        assert colours["right"][0] == HAND_FILL["right"]
+
+
+@pytest.mark.parametrize("n", [3, 4, 8, 12])
+def test_every_hand_gets_its_own_colour(n):
+    hands = tuple(f"arm{i}" for i in range(n))
+    fills = [fill for fill, _ in hand_colours(hands).values()]
+    edges = [edge for _, edge in hand_colours(hands).values()]
+    assert len(set(fills)) == n and len(set(edges)) == n
+    assert JOINT_FILL not in fills and OTHER_FILL not in fills
+
+
+# --- lanes and boxes -------------------------------------------------------------------
+
+
+def test_four_hands_get_four_lanes_in_the_cells_order():
+    plan, task = load("dual_nicol")
+    assert lane_hands(plan) == task.scene.robot_cell.hand_names == plan.hands
+    boxes = plan_boxes(plan)
+    step10 = {b.skill: b.lanes for b in boxes if b.step == 9}
+    assert step10 == {"co_hold": (1, 2), "grasp": (3,)}  # right1 and left2; right2 beside
+    assert [b.lanes for b in boxes if b.step == 0] == [(0,), (3,)]
+    colours = hand_colours(plan.hands)
+    for b in boxes:
+        if not b.joint:
+            assert b.fill == colours[plan.hands[b.top]][0]
+    assert {b.fill for b in boxes if b.joint} == {JOINT_FILL}
+
+
+def test_a_plan_file_without_its_hands_gets_a_lane_per_acting_hand():
+    plan, _ = load("three_arm")
+    bare = ParallelPlan(makespan=plan.makespan, steps=plan.steps, order=plan.order)
+    assert set(lane_hands(bare)) == {"left", "middle", "right"}
+    assert len(plan_boxes(bare)) == len(plan.actions)
+
+
+def joint_over_a_lane() -> ParallelPlan:
+    """left1 and left2 lift the box while right1, whose lane lies between theirs, grasps."""
+
+    def act(name: str, *args: str, hands: tuple[str, ...]) -> PlanAction:
+        return PlanAction(action=name, args=args, hands=hands)
+
+    return ParallelPlan(
+        hands=("left1", "right1", "left2", "right2"),
+        makespan=1,
+        steps=(
+            (
+                act("co_hold", "left1", "left2", "box", "box_spot", "a", hands=("left1", "left2")),
+                act("grasp", "right1", "b1", "b1_spot", "a", hands=("right1",)),
+            ),
+        ),
+    )
+
+
+def test_a_joint_skill_does_not_cover_the_lane_of_a_hand_between_its_hands(tmp_path):
+    plan = joint_over_a_lane()
+    joint, grasp = plan_boxes(plan)
+    assert joint.segments == ((0, 0), (2, 2))
+    parts = segment_rects(joint, 4, 0.8, 0.6)
+    middle = segment_rects(grasp, 4, 0.8, 0.6)[0]
+    assert len(parts) == 2
+    assert parts[0].y0 > middle.y1 and parts[1].y1 < middle.y0  # above and below, not across
+    _, task = load("dual_nicol")
+    svg = render_plan_pictures(plan, task, tmp_path)["gantt.svg"]
+    assert svg_fill(svg, "a0") == svg_fill(svg, "a0-2") == JOINT_FILL
+    root = ET.parse(svg).getroot()
+    assert root.find(f".//{SVG_NS}g[@id='a0-joined']") is not None
+    assert svg_texts(svg).count("co_hold") == 2  # named in both of its lanes
+
+
+# --- the pictures ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["three_arm", "dual_nicol"])
+def test_gantt_has_a_named_lane_and_a_colour_per_hand(name, tmp_path):
+    plan, task = load(name)
+    written = render_plan_pictures(plan, task, tmp_path)
+    texts = svg_texts(written["gantt.svg"])
+    for hand in task.scene.robot_cell.hands:
+        assert hand.name.upper() in texts
+        assert hand.label in " ".join(texts)  # under the name, wrapped onto lines
+    for n, action in enumerate(plan.actions):
+        fill = JOINT_FILL if len(action.hands) > 1 else hand_colours(plan.hands)[action.hands[0]][0]
+        assert svg_fill(written["gantt.svg"], f"a{n}") == fill
+        assert svg_fill(written["plan.svg"], f"a{n}") == fill
+    px = pixels(written["gantt.png"])
+    assert count(px, (255, 255, 255)) < 0.9 * len(px)  # not blank
+    for fill, _ in hand_colours(plan.hands).values():
+        assert count(px, rgb(fill)) > 1000, fill  # every hand's boxes show
+
+
+def test_dot_colours_each_hand_apart():
+    plan, _ = load("dual_nicol")
+    from llmmap.render.graph import plan_dot
+
+    fills = dict(re.findall(r'^\s*a(\d+) \[label=.*fillcolor="([^"]+)"', plan_dot(plan), re.M))
+    colours = hand_colours(plan.hands)
+    for n, action in enumerate(plan.actions):
+        expected = JOINT_FILL if len(action.hands) > 1 else colours[action.hands[0]][0]
+        assert fills[str(n)] == expected
+    assert len({fills[str(n)] for n in range(len(plan.actions))}) == 5  # 4 hands and joint
+
+
+def test_three_arm_scene_is_shaded_by_its_own_cell_not_nicols(tmp_path):
+    _, task = load("three_arm")
+    cell = task.scene.robot_cell
+    png = render_scene(task.scene, tmp_path / "scene.png")
+    px = pixels(png)
+    colours = hand_colours(cell.hand_names)
+    for hand in cell.hand_names:
+        assert count(px, on_white(colours[hand][0]), tolerance=2) > 5000, hand
+    # No area is reached by all three hands: NICOL's purple overlap must not be there.
+    assert count(px, on_white(JOINT_FILL), tolerance=2) == 0
+    texts = svg_texts(render_scene(task.scene, tmp_path / "scene.svg"))
+    for caption in ("LEFT area", "MIDDLE area", "RIGHT area", "LEFT + MIDDLE", "MIDDLE + RIGHT"):
+        assert caption in texts
+    assert set(cell.area_names) <= set(texts)  # the PDDL names the plans use
+    assert "overlap area" not in " ".join(texts)
+    # A box on the left middle line is named with the area the recognizer puts it in.
+    assert "yellow_block [left_overlap_area]" in texts
+
+
+def test_dual_nicol_scene_names_each_hand_and_its_mount(tmp_path):
+    _, task = load("dual_nicol")
+    texts = svg_texts(render_scene(task.scene, tmp_path / "scene.svg"))
+    for hand in task.scene.robot_cell.hands:
+        assert f"{hand.name}: {hand.label}" in texts  # the legend
+        assert f"{hand.name}_origin" in texts  # its mount, where it rests
+    assert "overlap" in texts and "RIGHT1 + LEFT2" in texts
+    assert "robot cell dual-nicol" in texts
+
+
+def test_a_mount_without_a_resting_point_is_drawn_with_the_hands_name(tmp_path):
+    _, task = load("three_arm")
+    scene = task.scene.model_copy(
+        update={"points": tuple(p for p in task.scene.points if p.kind != "hand_origin")}
+    )
+    texts = svg_texts(render_scene(scene, tmp_path / "scene.svg"))
+    assert {"left", "middle", "right"} <= set(texts)
+
+
+def test_the_scene_grows_with_its_table(tmp_path):
+    from tests.render.test_pictures import png_size
+
+    _, task = load("dual_nicol")
+    nicol_scene = Scene(objects=(), points=(), human=task.scene.human)
+    wide = png_size(render_scene(task.scene, tmp_path / "wide.png"))
+    assert task.scene.table.y_max - task.scene.table.y_min > 2.5
+    assert wide[0] > 1.5 * png_size(render_scene(nicol_scene, tmp_path / "nicol.png"))[0]
+
+
+def test_nicol_areas_keep_their_captions_and_colours():
+    cell = nicol_cell()
+    fills = {h: fill for h, (fill, _) in hand_colours(cell.hand_names).items()}
+    captions = [area_caption(cell, a) for a in cell.area_names]
+    assert captions == ["LEFT area", "overlap", "RIGHT area"]
+    shades = [area_fills(cell, a, fills) for a in cell.area_names]
+    assert shades == [[HAND_FILL["left"]], [JOINT_FILL], [HAND_FILL["right"]]]
+
+
+def test_a_box_is_placed_between_the_lines_of_its_own_cell():
+    cell = shipped_cell("dual-nicol").cell  # columns 200, 280, 360, 440 at y 0.8, 0.4, -0.4, -0.8
+
+    def at(u: float) -> float:
+        return seen_at(BoundingBox(u_min=u - 5, v_min=300, u_max=u + 5, v_max=320), cell).y
+
+    assert at(320) == pytest.approx(0.0, abs=1e-3)
+    assert at(240) == pytest.approx(0.6, abs=1e-3)
+    assert at(400) == pytest.approx(-0.6, abs=1e-3)
+    assert at(460) == pytest.approx(-0.9, abs=1e-3)  # beyond the last line, at its scale
+
+
+# --- the terminal table ----------------------------------------------------------------
+
+
+def table_text(plan: ParallelPlan, spoken: dict[str, str] | None = None) -> list[str]:
+    console = Console(record=True, width=250, color_system=None)
+    console.print(steps_table(plan, spoken))
+    return console.export_text().splitlines()
+
+
+def columns(line: str) -> list[str]:
+    return [c.strip() for c in re.split(r"[│┃]", line)[1:-1]]
+
+
+def test_the_table_has_a_column_per_hand_and_joint_skills_in_their_hands_columns():
+    plan, task = load("dual_nicol")
+    spoken = {h.name: h.label for h in task.scene.robot_cell.hands}
+    lines = table_text(plan, spoken)
+    names, said = (columns(line) for line in lines[2:4])
+    assert names[1:] == ["LEFT1", "RIGHT1", "LEFT2", "RIGHT2"] and "step" in names + said
+    assert said[1] == "the left robot's left hand"
+    row10 = columns(next(line for line in lines if columns(line)[:1] == ["10"]))
+    joint = "co_hold(bowl, bowl_spot, middle_area) (right1 + left2)"
+    assert row10[2] == row10[3] == joint
+    assert row10[1] == "" and row10[4].startswith("grasp(right2, red_block")
+
+
+def test_a_three_hand_table_keeps_idle_hands_empty():
+    plan, _ = load("three_arm")
+    lines = table_text(plan)
+    row4 = columns(next(line for line in lines if columns(line)[:1] == ["4"]))
+    assert row4[1] == "" and row4[3] == "" and row4[2].startswith("grasp(middle, apple")
