@@ -51,5 +51,7 @@ def render_gantt(
     ax.set_xlabel("step")
     heading = f"{title}\n" if title else ""
     other = "the other" if n == 2 else "another"
-    ax.set_title(f"{heading}{plan_title(plan)}; arrows: one hand waits for {other}", fontsize=10)
+    ax.set_title(
+        f"{heading}{plan_title(plan)}; arrows: one hand waits for {other}", fontsize=10, wrap=True
+    )
     return [save(fig, p) for p in paths]

@@ -111,6 +111,7 @@ def render_graph_svg(
         f"{heading}partial order: an arrow means 'must finish first' "
         "(dark: between hands); a column runs in parallel",
         fontsize=10,
+        wrap=True,  # a short plan's picture is narrower than the title
     )
     return save(fig, path)
 
