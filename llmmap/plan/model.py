@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Literal
+from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from llmmap.scene.model import Frozen
 
@@ -19,6 +19,12 @@ class PlanAction(Frozen):
 
     def __str__(self) -> str:
         return "(" + " ".join((self.action, *self.args)) + ")"
+
+
+def _hands_in(action: Any) -> tuple[str, ...]:
+    """The hands of an action not yet validated (a dict from JSON); () when it has none."""
+    hands = action.get("hands") if isinstance(action, dict) else None
+    return tuple(h for h in hands if isinstance(h, str)) if isinstance(hands, list | tuple) else ()
 
 
 class PlanStats(Frozen):
@@ -39,13 +45,33 @@ class PlanStats(Frozen):
     parallel: Literal["safe", "free"] = "free"
 
 
+NICOL_HANDS = ("left", "right")
+
+
 class ParallelPlan(Frozen):
+    """`hands` are the cell's hands in its order (any names); a plan given without them has
+    NICOL's when its actions use no others, else the hands its actions name, as they first act."""
+
     format: Literal["llmmap.plan/1"] = PLAN_FORMAT
-    hands: tuple[str, ...] = ("left", "right")
+    hands: tuple[str, ...] = NICOL_HANDS
     makespan: int
     steps: tuple[tuple[PlanAction, ...], ...]
     order: tuple[tuple[int, int], ...] = ()
     stats: PlanStats = Field(default_factory=lambda: PlanStats(planner="unknown", planner_s=0.0))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _hands_of_actions(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or "hands" in data:
+            return data
+        acting: list[str] = []
+        for step in data.get("steps") or ():
+            for action in step if isinstance(step, list | tuple) else ():
+                named = action.hands if isinstance(action, PlanAction) else _hands_in(action)
+                acting += [h for h in named if h not in acting]
+        if set(acting) <= set(NICOL_HANDS):
+            return data
+        return {**data, "hands": tuple(acting)}
 
     @property
     def actions(self) -> tuple[PlanAction, ...]:

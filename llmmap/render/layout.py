@@ -153,6 +153,14 @@ def lane_hands(plan: ParallelPlan) -> tuple[str, ...]:
     return tuple(lanes)
 
 
+def in_cell_order(plan: ParallelPlan, cell_hands: tuple[str, ...]) -> ParallelPlan:
+    """The plan with a lane for every hand of its cell, in the cell's order, when all of the
+    plan's hands are the cell's (a plan file may list them otherwise, or only those acting)."""
+    if plan.hands == cell_hands or not set(lane_hands(plan)) <= set(cell_hands):
+        return plan
+    return plan.model_copy(update={"hands": cell_hands})
+
+
 def plan_boxes(plan: ParallelPlan) -> list[Box]:
     """Return a box per action, in the flattened numbering that `order` uses."""
     boxes = []

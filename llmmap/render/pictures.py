@@ -7,6 +7,7 @@ from pathlib import Path
 from llmmap.plan.model import ParallelPlan
 from llmmap.render.gantt import render_gantt
 from llmmap.render.graph import plan_dot, render_dot_with_graphviz, render_graph_svg
+from llmmap.render.layout import in_cell_order
 from llmmap.render.scene_view import render_scene
 from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
@@ -23,8 +24,10 @@ def render_plan_pictures(plan: ParallelPlan, task: Task, out_dir: str | Path) ->
     title = f"{task.family} seed {task.seed}"
     if task.family == CUSTOM_FAMILY:  # a user's scene: their words say what it is
         title = task.instruction[:80] or "your scene"
+    cell = task.scene.robot_cell
+    plan = in_cell_order(plan, cell.hand_names)
     # Lanes say how a person calls a hand where the cell says it ("the left robot's left hand").
-    spoken = {h.name: h.label for h in task.scene.robot_cell.hands if h.label}
+    spoken = {h.name: h.label for h in cell.hands if h.label}
     png, svg = render_gantt(plan, [out / "gantt.png", out / "gantt.svg"], title, spoken)
     written = {"gantt.png": png, "gantt.svg": svg}
     dot = out / "plan.dot"

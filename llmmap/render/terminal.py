@@ -11,7 +11,7 @@ from llmmap.pddl.writer import goal_to_pddl
 from llmmap.pipeline import PlanningRun
 from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.goal import goal_in_words
-from llmmap.render.layout import lane_hands
+from llmmap.render.layout import in_cell_order, lane_hands
 from llmmap.scene.model import Scene
 from llmmap.tasks.model import CUSTOM_FAMILY, Task
 
@@ -68,8 +68,9 @@ def print_run(
         console.print(f"instruction: {task.instruction}", highlight=False, markup=False)
     if run.problem_pddl is not None:
         print_goal(console, task.scene, run.problem_pddl)
-    spoken = {h.name: h.label for h in task.scene.robot_cell.hands if h.label}
-    console.print(steps_table(run.plan, spoken))
+    cell = task.scene.robot_cell
+    spoken = {h.name: h.label for h in cell.hands if h.label}
+    console.print(steps_table(in_cell_order(run.plan, cell.hand_names), spoken))
     optimal = (
         "proven minimal" if stats.makespan_optimal else f"lower bound {stats.makespan_lower_bound}"
     )

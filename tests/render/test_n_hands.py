@@ -17,6 +17,7 @@ from llmmap.render.layout import (
     JOINT_FILL,
     OTHER_FILL,
     hand_colours,
+    in_cell_order,
     lane_hands,
     plan_boxes,
 )
@@ -282,3 +283,13 @@ def test_a_three_hand_table_keeps_idle_hands_empty():
     lines = table_text(plan)
     row4 = columns(next(line for line in lines if columns(line)[:1] == ["4"]))
     assert row4[1] == "" and row4[3] == "" and row4[2].startswith("grasp(middle, apple")
+
+
+def test_lanes_follow_the_cell_whatever_order_a_plan_file_lists_its_hands(tmp_path):
+    plan, task = load("dual_nicol")
+    shuffled = plan.model_copy(update={"hands": ("right2", "left1", "left2", "right1")})
+    svg = render_plan_pictures(shuffled, task, tmp_path)["gantt.svg"]
+    texts = svg_texts(svg)
+    lanes = [t for t in texts if t in ("LEFT1", "RIGHT1", "LEFT2", "RIGHT2")]
+    assert lanes == ["LEFT1", "RIGHT1", "LEFT2", "RIGHT2"]  # top to bottom
+    assert in_cell_order(shuffled, ("a", "b")) == shuffled  # not this cell's hands: as listed
