@@ -106,13 +106,13 @@ def _extra_colour(k: int) -> tuple[str, str]:
     """The k-th colour past the palette: hues spread by the golden angle, light fill, dark edge."""
     from colorsys import hls_to_rgb
 
-    hue = (0.13 + 0.382 * k) % 1.0
+    hue = (0.25 + 0.382 * k) % 1.0  # from lime on, a hue the palette leaves free
 
     def hex_of(lightness: float, saturation: float) -> str:
         r, g, b = hls_to_rgb(hue, lightness, saturation)
         return f"#{round(r * 255):02x}{round(g * 255):02x}{round(b * 255):02x}"
 
-    return hex_of(0.82, 0.6), hex_of(0.35, 0.7)
+    return hex_of(0.75, 0.65), hex_of(0.3, 0.7)
 
 
 def hand_colours(hands: tuple[str, ...]) -> dict[str, tuple[str, str]]:

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
-    from matplotlib.text import Annotation
+    from matplotlib.text import Annotation, Text
 
 # marker, size in points
 OBJECT_MARKERS = {
@@ -48,6 +48,7 @@ NO_COLOUR = "#bbbbbb"
 LABEL_SIZE = 7.5
 TEXT_COLOUR = "#222222"
 LABEL_MARGIN_PT = 2.0  # clear space kept around a label
+MIN_CAPTION_PT = 5.0
 AREA_ALPHA = 0.45
 STRIPE_M = 0.04  # width of the stripes of an area some (not all) hands share
 MOUNT_TOLERANCE_M = 0.01  # a hand origin this close to a mount stands for the mount
@@ -208,8 +209,11 @@ def _area_bands(scene: Scene) -> list[tuple[str, float, float]]:
     return bands
 
 
-def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> None:
+def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> list[tuple[Text, float, float]]:
+    """Shade and caption the areas, draw the lines and the table; return the captions with the
+    band each must fit in."""
     t, cell = scene.table, scene.robot_cell
+    captions = []
     # NICOL's areas need no PDDL names under the caption; another cell's plans name theirs.
     named = cell.area_names != nicol_cell().area_names
     for area, lo, hi in _area_bands(scene):
@@ -226,12 +230,13 @@ def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> None:
             zorder=1,
         )
         text.set_gid(f"area-{area}")
-        if named:  # the PDDL name, in small type under the caption
-            below = -(caption.count("\n") + 1) * 9 * 1.2 - 1
+        captions.append((text, lo, hi))
+        if named:  # the PDDL name, in small type under the caption, wherever it ends
             ax.annotate(
                 area,
-                ((lo + hi) / 2, t.x_max - 0.015),
-                xytext=(0, below),
+                (0.5, 0.0),
+                xycoords=text,
+                xytext=(0, -1),
                 textcoords="offset points",
                 ha="center",
                 va="top",
@@ -249,6 +254,23 @@ def _shade_areas(ax: Axes, scene: Scene, fills: dict[str, str]) -> None:
         lw=1.5,
         zorder=1,
     )
+    return captions
+
+
+def _fit_captions(fig: Figure, ax: Axes, captions: list[tuple[Text, float, float]]) -> None:
+    """Keep each caption inside its area: hands on lines of their own, then smaller type."""
+    fig.canvas.draw()  # fixes the layout, so that extents are final
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    for text, lo, hi in captions:
+        (left, _), (right, _) = ax.transData.transform([(lo, 0), (hi, 0)])
+        room = 0.95 * abs(right - left)
+        if text.get_window_extent(renderer).width <= room:
+            continue
+        text.set_text(text.get_text().replace(" + ", " +\n"))
+        size = text.get_fontsize()
+        while text.get_window_extent(renderer).width > room and size > MIN_CAPTION_PT:
+            size -= 0.5
+            text.set_fontsize(size)
 
 
 def _draw_human(ax: Axes, scene: Scene) -> None:
@@ -396,7 +418,7 @@ def render_scene(scene: Scene, path: str | Path, title: str = "") -> Path:
     grow_h = max(1.0, (t.x_max - t.x_min) / BASE_TABLE_M[1])
     fig = new_figure(BASE_FIGURE_IN[0] * grow_w, BASE_FIGURE_IN[1] * grow_h)
     ax = fig.add_subplot()
-    _shade_areas(ax, scene, fills)
+    captions = _shade_areas(ax, scene, fills)
     _draw_robot(ax, scene)
     _draw_human(ax, scene)
     on_line = {r.name: r for r in recognize(scene).straddling}
@@ -417,5 +439,6 @@ def render_scene(scene: Scene, path: str | Path, title: str = "") -> Path:
         "[area]: where the recognizer puts a box that crosses a line",
         fontsize=10,
     )
+    _fit_captions(fig, ax, captions)
     _place_labels(fig, ax, marks, dots, labels)
     return save(fig, Path(path))

@@ -25,7 +25,20 @@ from llmmap.render.pictures import render_plan_pictures, render_scene
 from llmmap.render.scene_view import area_caption, area_fills, seen_at
 from llmmap.render.terminal import steps_table
 from llmmap.scene.cells import shipped_cell
-from llmmap.scene.model import BoundingBox, Scene, nicol_cell
+from llmmap.scene.model import (
+    BoundingBox,
+    Cell,
+    CellArea,
+    CellHand,
+    CellLine,
+    Human,
+    Position,
+    Scene,
+    SceneObject,
+    Table,
+    nicol_cell,
+)
+from llmmap.tasks.model import Task
 
 FIXTURES = Path(__file__).parent / "fixtures"
 SVG_NS = "{http://www.w3.org/2000/svg}"
@@ -293,3 +306,50 @@ def test_lanes_follow_the_cell_whatever_order_a_plan_file_lists_its_hands(tmp_pa
     lanes = [t for t in texts if t in ("LEFT1", "RIGHT1", "LEFT2", "RIGHT2")]
     assert lanes == ["LEFT1", "RIGHT1", "LEFT2", "RIGHT2"]  # top to bottom
     assert in_cell_order(shuffled, ("a", "b")) == shuffled  # not this cell's hands: as listed
+
+
+def row_of_arms(n: int) -> Cell:
+    """n arms in a row, each reaching its own area and the one to its right."""
+    areas = tuple(CellArea(name=f"area_{i}", label=f"area {i}") for i in range(n))
+    width = 2.0 / n
+    lines = tuple(
+        CellLine(name=f"line {i}", y=1.0 - width * (i + 1), u=100.0 + 40 * i) for i in range(n - 1)
+    )
+    hands = tuple(
+        CellHand(
+            name=f"arm{i}",
+            mount=Position(x=0.3, y=1.0 - width * (i + 0.5), z=1.05),
+            home=f"area_{i}",
+            reaches=(f"area_{i}", f"area_{min(i + 1, n - 1)}") if i < n - 1 else (f"area_{i}",),
+        )
+        for i in range(n)
+    )
+    return Cell(name=f"row-{n}", areas=areas, lines=lines, hands=hands)
+
+
+@pytest.mark.parametrize("n", [1, 10])
+def test_any_number_of_arms_is_drawn(n, tmp_path):
+    cell = row_of_arms(n)
+    scene = Scene(
+        table=Table(y_min=-1.0, y_max=1.0),
+        cell=cell,
+        objects=(
+            SceneObject(name="b", kind="block", color="red", position=Position(x=0.6, y=0.0)),
+        ),
+        points=(),
+        human=Human(position=Position(x=1.2, y=0.0)),
+    )
+    steps = tuple(
+        (PlanAction(action="grasp", args=(h, "b", "b_spot", cell.hands[i].home), hands=(h,)),)
+        for i, h in enumerate(cell.hand_names)
+    )
+    plan = ParallelPlan(hands=cell.hand_names, makespan=n, steps=steps)
+    task = Task(family="custom", scene=scene, instruction="pick it up", goal_pddl="(and)")
+    written = render_plan_pictures(plan, task, tmp_path)
+    texts = svg_texts(written["gantt.svg"])
+    assert [t for t in texts if t.startswith("ARM")] == [h.upper() for h in cell.hand_names]
+    px = pixels(written["gantt.png"])
+    for fill, _ in hand_colours(cell.hand_names).values():
+        assert count(px, rgb(fill)) > 500, fill
+    scene_px = pixels(written["scene.png"])
+    assert count(scene_px, (255, 255, 255)) < 0.9 * len(scene_px)
