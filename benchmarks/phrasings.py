@@ -2,6 +2,7 @@
 
     python benchmarks/phrasings.py                 # every family, seeds 0-99
     python benchmarks/phrasings.py --seeds 20 --json phrasings.json
+    python benchmarks/phrasings.py --cell dual-nicol     # the families laid out on any cell
 
 For each family and seed, the generated instruction is read against the generated scene and
 the goal compared, as a set of atoms, with the task's answer key (goal_pddl).  Prints a
@@ -20,7 +21,7 @@ from pydantic import BaseModel
 from llmmap.errors import LlmmapError
 from llmmap.pddl.parser import parse_goal
 from llmmap.problem.reader import translate_goal
-from llmmap.tasks.registry import FAMILIES, generate
+from llmmap.tasks.registry import DEFAULT_CELL, FAMILIES, generate
 
 
 class FamilyFigure(BaseModel):
@@ -36,10 +37,10 @@ class FamilyFigure(BaseModel):
         return 100.0 * self.read / self.phrasings
 
 
-def measure(family: str, seeds: int) -> FamilyFigure:
+def measure(family: str, seeds: int, cell: str = DEFAULT_CELL) -> FamilyFigure:
     read, misses, texts, cpu_s = 0, [], set(), 0.0
     for seed in range(seeds):
-        task = generate(family, seed)
+        task = generate(family, seed, cell)
         texts.add(task.instruction)
         start = time.process_time()
         try:
@@ -64,14 +65,24 @@ def measure(family: str, seeds: int) -> FamilyFigure:
     )
 
 
+def on_cell(cell: str) -> list[str]:
+    """The families a cell's tasks are generated for: all on NICOL, else those of any cell."""
+    if cell == DEFAULT_CELL:
+        return list(FAMILIES)
+    return [name for name, spec in FAMILIES.items() if spec.any_cell]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=100, help="seeds 0..N-1 (default 100)")
-    parser.add_argument("--families", default=",".join(FAMILIES))
+    parser.add_argument("--families", help="default: every family laid out on the cell")
+    parser.add_argument("--cell", default=DEFAULT_CELL, help=f"a shipped cell ({DEFAULT_CELL})")
     parser.add_argument("--json", type=Path, default=None, help="write the figures here")
     args = parser.parse_args()
-    figures = [measure(f, args.seeds) for f in args.families.split(",")]
-    print(f"#### Built-in reader on the generators' phrasings (seeds 0-{args.seeds - 1})\n")
+    families = args.families.split(",") if args.families else on_cell(args.cell)
+    figures = [measure(f, args.seeds, args.cell) for f in families]
+    on = "" if args.cell == DEFAULT_CELL else f" on {args.cell}"
+    print(f"#### Built-in reader on the generators' phrasings{on} (seeds 0-{args.seeds - 1})\n")
     print("| family | phrasings | distinct texts | read exactly | % | reading CPU ms |")
     print("|---|---|---|---|---|---|")
     for f in figures:
