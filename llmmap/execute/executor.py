@@ -8,7 +8,9 @@ The rules, each checked at every step:
 5. two actions of one step do not interfere: neither deletes what the other needs or adds;
 6. after the last step the true goal holds;
 7. `arms-cross` (under the `safe` rule, llmmap.plan.parallel): two hands working in one step
-   keep their working positions apart along y, in mount order, by the clearance.
+   keep their working positions apart along y, in mount order, by the clearance;
+8. `joint-reach`: a joint skill's hands both reach the area it works in (checked before the
+   other preconditions, so that it is named as what it is).
 The plan's `order` edges must also point forward in time.
 """
 
@@ -22,6 +24,8 @@ from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.model import ParallelPlan
 from llmmap.plan.parallel import FREE, ParallelRule
 from llmmap.scene.model import Frozen
+
+REACH = "arm_access"  # the domain's fact that a hand reaches an area
 
 
 class Failure(Frozen):
@@ -133,6 +137,19 @@ def execute(
                 busy[hand] = label
             ground.append(g)
         for i, g in enumerate(ground):
+            unreached = joint_reach_failure(g, state)
+            if unreached is not None:
+                return _fail(
+                    t,
+                    count,
+                    state,
+                    rule="joint-reach",
+                    step=t,
+                    hand=_hand(g),
+                    action=str(g),
+                    reason=unreached,
+                    unmet=tuple(str(a) for a in sorted(g.pre - state) if a.predicate == REACH),
+                )
             unmet = sorted(g.pre - state)
             if unmet:
                 return _fail(
@@ -199,6 +216,26 @@ def execute_problem(
 ) -> ExecutionReport:
     """Execute the plan from a PDDL problem's initial state and check the problem's goal."""
     return execute(domain, problem.all_objects(domain), problem.init, problem.goal, plan, rule)
+
+
+def joint_reach_failure(action: GroundAction, state: frozenset[Atom]) -> str | None:
+    """Why a joint skill's hands cannot both reach its area, or None (also for a skill of one
+    hand, whose reach is an ordinary precondition)."""
+    if len(action.hands) < 2:
+        return None
+    short = sorted(a for a in action.pre - state if a.predicate == REACH)
+    if not short:
+        return None
+    areas = sorted({a.args[1] for a in short})
+    reaches = {
+        h: sorted(f.args[1] for f in state if f.predicate == REACH and f.args[0] == h)
+        for h in action.hands
+    }
+    cannot = sorted({a.args[0] for a in short})
+    said = "; ".join(f"{h} reaches {', '.join(reaches[h]) or 'no area'}" for h in cannot)
+    return (
+        f"the {' and '.join(action.hands)} hands cannot both reach {', '.join(areas)}: {said}"
+    )
 
 
 def _hand(action: GroundAction) -> str | None:

@@ -17,6 +17,7 @@ from llmmap.plan import fmap
 from llmmap.plan.planners import get_planner
 from llmmap.tasks.registry import generate
 
+from ..conftest import FIXTURES as SHARED_FIXTURES
 from ..conftest import processes_with
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -150,3 +151,29 @@ def test_under_safe_fmap_plans_keep_the_arms_apart(seed):
     run = plan_task(task, planner="fmap", timeout=60, parallel="safe")
     assert run.report.success, run.report.failure
     assert run.plan.stats.parallel == "safe"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("path", "hands"),
+    [
+        (FIXTURES / "three_hands_relay.pddl", ("left", "middle", "right")),
+        (SHARED_FIXTURES / "three_hands_bowl.pddl", ("left", "middle", "right")),
+        (FIXTURES / "four_hands_chain.pddl", ("left1", "right1", "left2", "right2")),
+    ],
+    ids=["three-relay", "three-bowl", "four-chain"],
+)
+def test_fmap_plans_with_one_agent_per_hand_for_three_and_four_hands(path, hands):
+    _fmap_installed()
+    from llmmap.plan.multiagent import build_ma_problem
+
+    domain, problem = bimanual_domain(), parse_problem(path.read_text())
+    assert tuple(a.name for a in build_ma_problem(domain, problem).agents) == hands
+    plan = get_planner("fmap").solve(domain, problem, timeout=120)
+    assert _passes(domain, problem, plan)
+    used = {h for a in plan.actions for h in a.hands}
+    joint = [a for a in plan.actions if a.action == "co_hold"]
+    if "b1" in problem.objects:  # the block passes through every hand, end to end
+        assert used == set(hands)
+    if "bowl" in problem.objects:  # lifted by the two hands the goal names
+        assert [a.hands for a in joint][-1:] == [tuple(a.args[1] for a in problem.goal[-2:])]

@@ -1,3 +1,4 @@
+import dataclasses
 from pathlib import Path
 
 import pytest
@@ -6,6 +7,7 @@ from llmmap.domain import bimanual_domain
 from llmmap.pddl.grounding import instantiate
 from llmmap.pddl.parser import parse_problem
 from llmmap.plan.multiagent import build_ma_problem, hand_split, to_ground_action
+from tests.conftest import FIXTURES as SHARED_FIXTURES
 
 pytest.importorskip("unified_planning")
 
@@ -86,3 +88,31 @@ def test_actions_map_back_with_the_agent_as_hand(problem):
     )
     assert joint.hands == ("left", "right")
     assert joint.args == ("left", "right", "b2", "hand1", "overlap_area")
+
+
+def test_three_hands_are_three_agents_with_a_joint_action_per_partner():
+    domain = bimanual_domain()
+    problem = parse_problem((SHARED_FIXTURES / "three_hands_bowl.pddl").read_text())
+    view = build_ma_problem(domain, problem)
+    assert [a.name for a in view.agents] == ["left", "middle", "right"]
+    joint = {a.name: {b.name for b in a.actions} - SINGLE_HAND for a in view.agents}
+    # (partners left middle) (partners left right) (partners middle right): the first does it.
+    assert joint == {
+        "left": {"co_hold_with_middle", "co_move_to_with_middle"}
+        | {"co_hold_with_right", "co_move_to_with_right"},
+        "middle": {"co_hold_with_right", "co_move_to_with_right"},
+        "right": set(),
+    }
+    assert "partners" not in {f.name for f in view.ma_environment.fluents}
+    hold = to_ground_action(
+        domain, problem, "co_hold_with_right", "middle", ["bowl", "ho_right", "right_overlap_area"]
+    )
+    assert hold.args[:2] == ("middle", "right") and hold.hands == ("middle", "right")
+
+
+def test_a_pair_that_is_not_partners_has_no_joint_action(problem):
+    lone = dataclasses.replace(
+        problem, init=frozenset(a for a in problem.init if a.predicate != "partners")
+    )
+    left = build_ma_problem(bimanual_domain(), lone).agent("left")
+    assert {a.name for a in left.actions} == SINGLE_HAND
