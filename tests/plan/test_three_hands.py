@@ -9,6 +9,7 @@ import pytest
 from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import GroundAction, apply_step, ground
 from llmmap.pddl.parser import parse_problem
+from llmmap.plan.landmarks import busiest_hand
 from llmmap.plan.optimal import OptimalPlanner
 from llmmap.plan.parallel import ParallelRule
 from llmmap.plan.relaxed import relaxed_layers
@@ -96,17 +97,28 @@ def test_every_two_hands_are_partners_once_in_cell_order():
     assert pairs == list(combinations(("left", "middle", "right"), 2))
 
 
-def test_a_joint_skill_counts_for_both_its_hands_in_the_lower_bound(domain):
-    # The right hand alone reaches the apple: grasp, move_above, place_in, and then it must
-    # help lift the bowl (co_hold middle right): four actions of one hand, so four steps, where
-    # the delete relaxation needs only three.
+def test_the_planner_matches_brute_force_where_two_of_three_hands_lift_together(domain):
     task = ground(domain, BOWL)
+    # The delete relaxation needs three steps; the right hand alone can take the apple from
+    # its spot, and then it must help lift the bowl: four.
     assert relaxed_layers(task.actions, task.init).depth(task.goal) == 3
     assert brute_force_makespan(BOWL, domain, ParallelRule()) == 4
     plan = OptimalPlanner().solve(domain, BOWL, 60)
-    assert plan.stats.makespan_lower_bound == 4 and plan.makespan == 4
+    assert plan.makespan == 4 and plan.stats.makespan_optimal
     (hold,) = plan.steps[-1]
     assert hold.action == "co_hold" and hold.hands == ("middle", "right")
+
+
+def test_a_joint_skill_counts_for_both_its_hands_in_the_busiest_hand_bound(domain):
+    task = ground(domain, BOWL)
+    index = {str(a): i for i, a in enumerate(task.actions)}
+    hold = index["(co_hold middle right bowl ho_right right_overlap_area)"]
+    grasp = index["(grasp right apple apple_spot right_area)"]
+    push = index["(push middle bowl bowl_spot left_overlap_area ho_right right_overlap_area)"]
+    # Landmarks of one action each: the right hand must do two of them, the middle two.
+    assert busiest_hand(task, [frozenset({hold}), frozenset({grasp})]) == 2
+    assert busiest_hand(task, [frozenset({hold}), frozenset({push})]) == 2
+    assert busiest_hand(task, [frozenset({grasp}), frozenset({push})]) == 1
 
 
 def test_the_scene_gives_the_three_arms_in_mount_order():
@@ -119,3 +131,17 @@ def test_the_scene_gives_the_three_arms_in_mount_order():
         human=Human(position=Position(x=1.25, y=0.0)),
     )
     assert ParallelRule.from_scene(scene).hands == MOUNT_ORDER
+
+
+@pytest.mark.parametrize(("clearance", "steps"), [(0.12, 4), (0.45, 5)])
+def test_a_joint_skill_under_safe_matches_brute_force(domain, clearance, steps):
+    # The middle hand pushes the bowl (y 0.3 -> -0.3) while the right one grasps the apple
+    # (y -0.7): 0.4 m apart, too close under a 0.45 m clearance, so one of them waits a step.
+    y = {"bowl_spot": 0.3, "ho_right": -0.3, "apple_spot": -0.7}
+    rule = ParallelRule(
+        mode="safe", clearance=clearance, hands=MOUNT_ORDER, y=y, things={"bowl", "apple"}
+    )
+    assert brute_force_makespan(BOWL, domain, rule) == steps
+    plan = OptimalPlanner().solve(domain, BOWL, 60, rule)
+    assert plan.makespan == steps and plan.stats.makespan_optimal
+    assert execute_problem(domain, BOWL, plan, rule).success
