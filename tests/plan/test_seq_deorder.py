@@ -121,3 +121,23 @@ def test_under_safe_the_deordered_plan_keeps_the_arms_apart(planner, family, see
     assert run.report.success, run.report.failure
     assert run.plan.stats.parallel == "safe"
     assert validate(task, run.plan, "safe").success
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", [SeqDeorderPlanner, BfwsDeorderPlanner])
+@pytest.mark.parametrize(
+    ("name", "makespan"), [("three_hands_relay.pddl", 12), ("four_hands_chain.pddl", 12)]
+)
+def test_deordering_runs_three_and_four_hands_in_parallel(
+    planner, name, makespan, tmp_path, monkeypatch
+):
+    _planners_installed()
+    if planner is BfwsDeorderPlanner:
+        pytest.importorskip("lapkt")
+        monkeypatch.chdir(tmp_path)  # as in the test above: BFWS writes its files where it runs
+    domain, problem = bimanual_domain(), _problem(name)
+    plan = planner().solve(domain, problem, timeout=60)
+    assert execute_problem(domain, problem, plan).success
+    # The hands pass the block along, each one after the other, in far fewer steps than the
+    # sequential plan has actions; the four-hand chain lifts the bowl meanwhile.
+    assert plan.makespan >= makespan and plan.makespan < len(plan.actions)
