@@ -94,7 +94,7 @@ class LlmDirectPlanner:
                 instruction=example.instruction,
                 answer=json.dumps({"steps": example.plan}),
             )
-            for number, example in enumerate(prompts.examples(), 1)
+            for number, example in enumerate(prompts.examples(scene), 1)
         ]
         task = prompts.fill(
             "direct_task.txt",

@@ -130,7 +130,7 @@ class LlmProblemWriter:
         layout = recognize(scene)
         values = {
             "knowledge": prompts.knowledge(scene),
-            "examples": prompts.examples_text(scene, self._examples()),
+            "examples": prompts.examples_text(scene, self._examples(scene)),
             "scene": self.describe(scene, layout).strip(),
             "instruction": instruction.strip(),
             "format": self._format(),
@@ -241,9 +241,9 @@ class LlmProblemWriter:
         encoding = "json" if self.kind == ConstraintKind.JSON else "pddl"
         return prompts.text(f"format_{self.mode.value}_{encoding}.txt").strip()
 
-    def _examples(self) -> list[str]:
+    def _examples(self, scene: Scene) -> list[str]:
         shown = []
-        for number, example in enumerate(prompts.examples(), 1):
+        for number, example in enumerate(prompts.examples(scene), 1):
             layout = recognize(example.scene)
             goal = parse_goal(example.goal)
             problem = self._goal_problem(example.scene, f"example{number}", goal)

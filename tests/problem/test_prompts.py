@@ -30,7 +30,7 @@ def test_nicol_prompts_keep_their_words():
     assert "The robot has two hands, left and right" in text
     assert "The left hand reaches left_area and overlap_area; the right hand reaches " in text
     assert "Hands meet only in overlap_area, where one hands a thing to another." in text
-    assert "another robot" not in text  # the examples are on its own robot
+    assert "robot cells" not in text and "three-arm" not in text  # examples on NICOL only
     assert "lifted by both" in text
 
 
@@ -51,7 +51,7 @@ def test_a_dual_nicol_prompt_names_its_four_hands_their_labels_and_where_they_me
     ) in text
     assert "lifted, and handed to the person, by such a pair" in text
     assert "lifted by two hands at once" in text  # the bowl, in the scene's description
-    assert "The examples below are on another robot, NICOL" in text
+    assert "The examples below are on the robot cells nicol and three-arm" in text
 
 
 def test_a_three_arm_prompt_says_the_middle_arm_reaches_three_areas():
@@ -67,10 +67,10 @@ def test_the_direct_planner_prompt_speaks_the_same_robot():
     system, user = LlmDirectPlanner(MockModel(["{}"])).prompt(DUAL, "lift the bowl")
     assert "a robot with four arms" in system.content
     assert "left2 (the right robot's left hand)" in user.content
-    assert "The examples below are on another robot, NICOL" in user.content
+    assert "The examples below are on the robot cells nicol and three-arm" in user.content
     nicol_system, nicol_user = LlmDirectPlanner(MockModel(["{}"])).prompt(NICOL, "lift it")
     assert "a two-armed robot" in nicol_system.content
-    assert "another robot" not in nicol_user.content
+    assert "three-arm" not in nicol_user.content
 
 
 def test_every_prompt_template_is_filled():

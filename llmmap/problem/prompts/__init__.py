@@ -9,17 +9,33 @@ import json
 from functools import cache
 from importlib.resources import files
 from string import Template
+from typing import Any
 
+from pydantic import model_validator
+
+from llmmap.scene.cells import shipped_cell
 from llmmap.scene.model import Frozen, Scene
 
 
 class Example(Frozen):
-    """A solved task shown to the model: its scene, instruction, goal and a two-hand plan."""
+    """A solved task shown to the model: its scene, instruction, goal and plan.  `cell` names
+    the shipped cell the scene is on (its table too); an example on another cell than NICOL is
+    shown only for scenes on other cells."""
 
+    cell: str = "nicol"
     instruction: str
     scene: Scene
     goal: str
     plan: tuple[tuple[dict[str, str], ...], ...]  # steps of JSON actions, as the model writes them
+
+    @model_validator(mode="before")
+    @classmethod
+    def _on_its_cell(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or data.get("cell", "nicol") == "nicol":
+            return data
+        shipped = shipped_cell(data["cell"])
+        scene = {"cell": shipped.cell, "table": shipped.table, **data["scene"]}
+        return {**data, "scene": scene}
 
 
 @cache
@@ -33,8 +49,20 @@ def fill(template: str, **values: object) -> str:
 
 
 @cache
-def examples() -> tuple[Example, ...]:
+def all_examples() -> tuple[Example, ...]:
     return tuple(Example.model_validate(e) for e in json.loads(text("examples.json")))
+
+
+def examples(scene: Scene | None = None) -> tuple[Example, ...]:
+    """The examples a prompt for this scene shows: NICOL's, and on another cell also those
+    on other cells (every example, with no scene)."""
+    if scene is not None and _on_nicol_hands(scene):
+        return tuple(e for e in all_examples() if e.cell == "nicol")
+    return all_examples()
+
+
+def _on_nicol_hands(scene: Scene) -> bool:
+    return scene.robot_cell.hand_names == ("left", "right")
 
 
 def knowledge(scene: Scene) -> str:
@@ -73,11 +101,13 @@ def cell_text(scene: Scene) -> str:
 def examples_text(scene: Scene, shown: list[str]) -> str:
     """The worked examples; they are on NICOL, which a scene on another robot is told."""
     text = "\n\n".join(shown)
-    if scene.robot_cell.hand_names == ("left", "right"):
+    if _on_nicol_hands(scene):
         return text
+    cells = _and(list(dict.fromkeys(e.cell for e in examples(scene))))
     note = (
-        "The examples below are on another robot, NICOL, with two hands (left and right) and "
-        "three areas; in your task use the hands and areas of your scene's robot."
+        f"The examples below are on the robot cells {cells}; each example's scene lists its "
+        "areas and which hands reach them. In your task use the hands and areas of your "
+        "scene's robot."
     )
     return f"{note}\n\n{text}"
 
