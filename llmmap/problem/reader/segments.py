@@ -19,8 +19,9 @@ from llmmap.problem.reader.towers import TOWER_WORDS
 READS = (
     "X on Y; X in Y; towers (X on Y on Z, top to bottom, bottom up, first ... then ...); "
     "pour or fill A into B; give, hand, serve or bring X to the person; put X back, or store X "
-    "on a point; push or slide X to an area or point; lift or hold X (with both hands, or the "
-    "left or right hand); put X in an area -- joined by 'and', 'then', commas or sentences"
+    "on a point; push or slide X to an area or point; lift or hold X (with both hands, or a "
+    "hand by side, name or label); put X in an area -- joined by 'and', 'then', commas or "
+    "sentences"
 )
 
 
