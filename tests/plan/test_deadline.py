@@ -95,9 +95,18 @@ def test_child_works_in_its_own_directory_which_is_removed(tmp_path, monkeypatch
     assert list(tmp_path.iterdir()) == []
 
 
-def test_overhead_is_small():
-    run_with_deadline(double, 1, timeout=10, label="test")
-    start = time.perf_counter()
-    for _ in range(10):
-        run_with_deadline(double, 1, timeout=10, label="test")
-    assert (time.perf_counter() - start) / 10 < 0.1
+_SET_AFTER_IMPORT: dict[str, str] = {}
+
+
+def read_parent_state() -> str:
+    return _SET_AFTER_IMPORT.get("key", "missing")
+
+
+def test_the_child_is_forked_so_it_inherits_what_the_parent_holds():
+    # Why it is cheap: a forked child starts with the parent's imports and memory, where a
+    # spawned one would import everything again (and would not see this value).
+    _SET_AFTER_IMPORT["key"] = "inherited"
+    try:
+        assert run_with_deadline(read_parent_state, timeout=10, label="test") == "inherited"
+    finally:
+        _SET_AFTER_IMPORT.clear()
