@@ -35,7 +35,10 @@ def steps_table(plan: ParallelPlan, spoken: dict[str, str] | None = None) -> Tab
     hands = lane_hands(plan)
     said = spoken or {}
     headers = [f"{h.upper()}\n{said[h]}" if said.get(h) else h.upper() for h in hands]
-    table = Table("step", *headers, title=f"{plan.makespan} parallel steps")
+    table = Table("step", title=f"{plan.makespan} parallel steps")
+    for header in headers:
+        # Four or more hands share a terminal's width: a long name wraps rather than being cut.
+        table.add_column(header, overflow="fold")
     for t, step in enumerate(plan.steps, start=1):
         cells = dict.fromkeys(hands, "")
         for action in step:
