@@ -8,6 +8,8 @@ about 0.7 m sideways of its base, inside a Franka Panda's reach (about 0.85 m).
 
 from __future__ import annotations
 
+from pydantic import model_validator
+
 from llmmap.errors import SceneError
 from llmmap.scene.model import (
     Cell,
@@ -31,6 +33,11 @@ class ShippedCell(Frozen):
     summary: str
     cell: Cell
     table: Table
+
+    @model_validator(mode="after")
+    def _fits(self) -> ShippedCell:
+        self.cell.check_on(self.table)
+        return self
 
 
 def _hand(name: str, y: float, home: str, reaches: tuple[str, ...], label: str) -> CellHand:
@@ -111,6 +118,13 @@ SHIPPED_CELLS = (
 )
 
 
+DEFAULT_CELL = "nicol"
+
+
+def shipped_cells() -> tuple[ShippedCell, ...]:
+    return SHIPPED_CELLS
+
+
 def cell_names() -> tuple[str, ...]:
     return tuple(c.name for c in SHIPPED_CELLS)
 
@@ -121,3 +135,71 @@ def shipped_cell(name: str) -> ShippedCell:
         if c.name == name:
             return c
     raise SceneError(f"unknown cell {name!r}; the cells are {', '.join(cell_names())}")
+
+
+cell_named = shipped_cell  # the name the shared design uses
+
+
+def same_cell(given: Cell, shipped: ShippedCell) -> bool:
+    """Whether a scene's cell is this shipped one: the same name, areas, hands and reach.
+
+    Lines and mounts may differ: they are where a calibration put them."""
+    def layout(cell: Cell) -> tuple:
+        return cell.name, cell.area_names, tuple((h.name, h.reaches) for h in cell.hands)
+
+    return layout(given) == layout(shipped.cell)
+
+
+def check_cell(given: Cell, name: str, what: str) -> None:
+    """Refuse `--cell NAME` when the input's own scene is on another cell, naming both."""
+    shipped = shipped_cell(name)
+    if same_cell(given, shipped):
+        return
+    if given.name == shipped.name:
+        raise SceneError(
+            f"{what} has a cell called {given.name!r} whose areas, hands or reach differ from "
+            f"the shipped {shipped.name!r} (--cell); drop --cell to plan on the scene's own cell"
+        )
+    raise SceneError(
+        f"{what} is on cell {given.name!r}, not {shipped.name!r} (--cell); drop --cell, or "
+        f"generate the task on {shipped.name!r} with --task FAMILY --cell {shipped.name}"
+    )
+
+
+def _g(value: float) -> str:
+    return f"{value:g}"
+
+
+def area_spans(cell: Cell, table: Table) -> tuple[tuple[str, float, float], ...]:
+    """Each area with the y range it covers on the table, from the robot's left to its right."""
+    cuts = [table.y_max, *(line.y for line in cell.lines), table.y_min]
+    return tuple((a, cuts[i], cuts[i + 1]) for i, a in enumerate(cell.area_names))
+
+
+def cell_text(shipped: ShippedCell) -> str:
+    """A shipped cell in plain text: its table, its areas left to right, and a grid of which
+    hand reaches which area (x), the home area marked H."""
+    cell, table = shipped.cell, shipped.table
+    lines = [
+        f"{shipped.name}: {shipped.summary}",
+        f"  table: x {_g(table.x_min)}..{_g(table.x_max)}, y {_g(table.y_max)}..{_g(table.y_min)}"
+        " (robot's left to right)",
+        "  areas, left to right: "
+        + ", ".join(f"{a} (y {_g(hi)}..{_g(lo)})" for a, hi, lo in area_spans(cell, table)),
+        "  lines: "
+        + ", ".join(f"{line.name} at y {_g(line.y)} (u {_g(line.u)})" for line in cell.lines),
+    ]
+    width = max(len(h.name) for h in cell.hands) + 2
+    columns = [max(len(a), 3) + 2 for a in cell.area_names]
+    areas = tuple(zip(cell.area_names, columns, strict=True))
+    header = " " * width + "".join(a.ljust(w) for a, w in areas) + "mount, said as"
+    lines.append("  reach (H: home area):")
+    lines.append("    " + header)
+    for hand in cell.hands:
+        marks = [
+            ("H" if a == hand.home else "x" if a in hand.reaches else ".").ljust(w)
+            for a, w in areas
+        ]
+        mount = f"y {_g(hand.mount.y)}, {hand.spoken}"
+        lines.append("    " + hand.name.ljust(width) + "".join(marks) + mount)
+    return "\n".join(lines)
