@@ -353,3 +353,29 @@ def test_any_number_of_arms_is_drawn(n, tmp_path):
         assert count(px, rgb(fill)) > 500, fill
     scene_px = pixels(written["scene.png"])
     assert count(scene_px, (255, 255, 255)) < 0.9 * len(scene_px)
+
+
+def test_a_three_arm_plan_from_the_planner_is_drawn_and_tabled_per_hand(tmp_path, capsys):
+    from llmmap.cli import main
+    from llmmap.scene.model import SceneFile
+
+    _, task = load("three_arm")
+    scene = tmp_path / "scene.json"
+    scene.write_text(SceneFile.of(task.scene).model_dump_json())
+    goal = (
+        "(and (on apple bowl) (object_at_point bowl serve_point) "
+        "(lifting bowl left) (lifting bowl middle))"
+    )
+    out = tmp_path / "pictures"
+    args = ["plan", "--scene", str(scene), "--goal", goal, "--show", str(out)]
+    assert main([*args, "--json", str(tmp_path / "plan.json")]) == 0
+    printed = capsys.readouterr().out
+    assert "LEFT" in printed and "MIDDLE" in printed and "RIGHT" in printed
+    assert "(left + middle)" in printed  # the joint skills, in both of their hands' columns
+    plan = read_plan(tmp_path / "plan.json")
+    assert plan.hands == ("left", "middle", "right")
+    joint = [b for b in plan_boxes(plan) if b.joint]
+    assert joint and all(b.lanes == (0, 1) for b in joint)
+    texts = svg_texts(out / "gantt.svg")
+    assert [t for t in texts if t in ("LEFT", "MIDDLE", "RIGHT")] == ["LEFT", "MIDDLE", "RIGHT"]
+    assert count(pixels(out / "gantt.png"), rgb(JOINT_FILL)) > 1000
