@@ -13,7 +13,9 @@ def _agents_table(plan):
     acting = [h for h in plan.hands if any(h in a.hands for a in plan.actions)]
     free = any(not a.hands for a in plan.actions)
     columns = [*acting, *(["actions" if not acting else "other"] if free else [])]
-    table = Table("step", *columns, title=f"{plan.makespan} parallel steps")
+    table = Table("step", title=f"{plan.makespan} parallel steps")
+    for column in columns:
+        table.add_column(column, overflow="fold")  # many agents: long names wrap, never cut
     for t, step in enumerate(plan.steps, start=1):
         cells: dict[str, list[str]] = {c: [] for c in columns}
         for action in step:
