@@ -28,7 +28,7 @@ from pydantic import Field
 from llmmap.pddl.grounding import GroundAction
 from llmmap.pddl.model import Atom
 from llmmap.problem.initial_state import spot_name
-from llmmap.scene.camera import Camera
+from llmmap.scene.camera import seen_in_cell
 from llmmap.scene.model import Frozen, Scene
 
 ParallelMode = Literal["safe", "free"]
@@ -93,12 +93,13 @@ class ParallelRule(Frozen):
         """The rule for a scene: hands in the order of their mounts along y (the scene's robot
         cell), and an object's start point `<name>_spot` at the object's start position, or
         where the camera sees its box when a detector gave no position."""
-        camera = Camera(lines=scene.lines)
+        cell = scene.robot_cell
         y = {p.name: p.position.y for p in scene.points}
         y |= {
-            spot_name(o.name): (o.position or camera.seen_at(o.bbox)).y for o in scene.objects
+            spot_name(o.name): (o.position or seen_in_cell(o.bbox, cell)).y
+            for o in scene.objects
         }
-        mounts = sorted((h.mount.y, h.name) for h in scene.robot_cell.hands)
+        mounts = sorted((h.mount.y, h.name) for h in cell.hands)
         hands = tuple(h for _, h in mounts) if len(mounts) > 1 else DEFAULT_HAND_ORDER
         things = frozenset(o.name for o in scene.objects)
         return cls(mode=mode, clearance=clearance, hands=hands, y=y, things=things)

@@ -13,10 +13,8 @@ from typing import TYPE_CHECKING
 
 from llmmap.render.draw import new_figure, save
 from llmmap.render.layout import JOINT_FILL, OTHER_FILL, hand_colours
-from llmmap.scene.camera import Camera
+from llmmap.scene.camera import seen_in_cell
 from llmmap.scene.model import (
-    AreaLines,
-    BoundingBox,
     Cell,
     PointKind,
     Position,
@@ -70,21 +68,6 @@ class Mark:
     edge_width: float = 1.0
 
 
-def seen_at(box: BoundingBox, cell: Cell) -> Position:
-    """Where the default camera sees a box's centre, with the image columns of the cell's lines.
-
-    Between two lines (or beyond the outer ones) y follows those two lines' columns; a cell
-    with fewer than two lines has NICOL's scale."""
-    lines = sorted(cell.lines, key=lambda line: line.u)
-    if len(lines) < 2:
-        return Camera().seen_at(box)
-    u = box.u_centre
-    i = next((k for k in range(len(lines) - 2) if u <= lines[k + 1].u), len(lines) - 2)
-    left, right = lines[i], lines[i + 1]
-    near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
-    return Camera(lines=near).seen_at(box)
-
-
 def _object_mark(o: SceneObject, on_line: Recognition | None, cell: Cell) -> Mark:
     from matplotlib.colors import is_color_like
 
@@ -95,7 +78,7 @@ def _object_mark(o: SceneObject, on_line: Recognition | None, cell: Cell) -> Mar
     if on_line is not None:
         label += f" [{on_line.area.value if on_line.area else on_line.area_name}]"
     # A detector may give only a box: drawn where the default camera sees its centre.
-    at = o.position or seen_at(o.bbox, cell)
+    at = o.position or seen_in_cell(o.bbox, cell)
     return Mark(at.y, at.x, marker, size, face, label)
 
 

@@ -8,7 +8,7 @@ point on a line on the table projects onto the same line in the image.
 
 from __future__ import annotations
 
-from llmmap.scene.model import AreaLines, BoundingBox, Frozen, Position
+from llmmap.scene.model import AreaLines, BoundingBox, Cell, Frozen, Position
 
 
 class Camera(Frozen):
@@ -42,6 +42,22 @@ class Camera(Frozen):
 
 
 DEFAULT_CAMERA = Camera()
+
+
+def seen_in_cell(box: BoundingBox, cell: Cell) -> Position:
+    """Where the default camera sees a box's centre, with the image columns of the cell's lines.
+
+    Between two lines (or beyond the outer ones) y follows those two lines' columns, so a box
+    is placed in the area the recognizer reads for it; a cell with fewer than two lines has
+    NICOL's scale."""
+    lines = sorted(cell.lines, key=lambda line: line.u)
+    if len(lines) < 2:
+        return DEFAULT_CAMERA.seen_at(box)
+    u = box.u_centre
+    i = next((k for k in range(len(lines) - 2) if u <= lines[k + 1].u), len(lines) - 2)
+    left, right = lines[i], lines[i + 1]
+    near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
+    return Camera(lines=near).seen_at(box)
 
 
 def bbox_for(position: Position, size: float, camera: Camera = DEFAULT_CAMERA) -> BoundingBox:

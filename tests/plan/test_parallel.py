@@ -122,6 +122,17 @@ def test_the_rule_from_a_scene_knows_every_point_and_the_mount_order():
     assert not ParallelRule.from_scene(task.scene, "free").safe and not FREE.safe
 
 
+def test_a_thing_known_only_by_its_box_is_placed_by_its_own_cell_lines():
+    task = generate("stackblock-4", 0, cell="dual-nicol")
+    seen = task.scene.objects[0]
+    boxed = seen.model_copy(update={"position": None})
+    scene = task.scene.model_copy(update={"objects": (boxed, *task.scene.objects[1:])})
+    rule = ParallelRule.from_scene(scene)
+    assert rule.hands == ("right2", "left2", "right1", "left1")
+    # The generator drew the box through the two cell lines around the block.
+    assert rule.y[spot_name(seen.name)] == pytest.approx(seen.position.y, abs=0.02)
+
+
 def test_a_thing_resting_on_a_pile_is_where_the_pile_stands():
     state = {
         Atom("object_at_point", ("b1", "tray")),

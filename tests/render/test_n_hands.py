@@ -22,11 +22,9 @@ from llmmap.render.layout import (
     plan_boxes,
 )
 from llmmap.render.pictures import render_plan_pictures, render_scene
-from llmmap.render.scene_view import area_caption, area_fills, seen_at
+from llmmap.render.scene_view import area_caption, area_fills
 from llmmap.render.terminal import steps_table
-from llmmap.scene.cells import shipped_cell
 from llmmap.scene.model import (
-    BoundingBox,
     Cell,
     CellArea,
     CellHand,
@@ -251,18 +249,6 @@ def test_nicol_areas_keep_their_captions_and_colours():
     assert captions == ["LEFT area", "overlap", "RIGHT area"]
     shades = [area_fills(cell, a, fills) for a in cell.area_names]
     assert shades == [[HAND_FILL["left"]], [JOINT_FILL], [HAND_FILL["right"]]]
-
-
-def test_a_box_is_placed_between_the_lines_of_its_own_cell():
-    cell = shipped_cell("dual-nicol").cell  # columns 200, 280, 360, 440 at y 0.8, 0.4, -0.4, -0.8
-
-    def at(u: float) -> float:
-        return seen_at(BoundingBox(u_min=u - 5, v_min=300, u_max=u + 5, v_max=320), cell).y
-
-    assert at(320) == pytest.approx(0.0, abs=1e-3)
-    assert at(240) == pytest.approx(0.6, abs=1e-3)
-    assert at(400) == pytest.approx(-0.6, abs=1e-3)
-    assert at(460) == pytest.approx(-0.9, abs=1e-3)  # beyond the last line, at its scale
 
 
 # --- the terminal table ----------------------------------------------------------------

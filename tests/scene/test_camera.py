@@ -2,8 +2,9 @@ import random
 
 import pytest
 
-from llmmap.scene.camera import DEFAULT_CAMERA, Camera, bbox_for
-from llmmap.scene.model import Area, AreaLines, Position
+from llmmap.scene.camera import DEFAULT_CAMERA, Camera, bbox_for, seen_in_cell
+from llmmap.scene.cells import shipped_cell
+from llmmap.scene.model import Area, AreaLines, BoundingBox, Position
 from llmmap.scene.recognizer import area_from_bbox, area_from_position
 
 LINES = AreaLines()
@@ -48,3 +49,15 @@ def test_box_and_position_agree_on_the_area():
             continue  # rounding to a tenth of a pixel may tip a centre that sits on a line
         area, _ = area_from_bbox(bbox_for(pos, rng.uniform(0.03, 0.2)), LINES)
         assert area == area_from_position(pos, LINES), pos
+
+
+def test_a_box_is_placed_between_the_lines_of_its_own_cell():
+    cell = shipped_cell("dual-nicol").cell  # columns 200, 280, 360, 440 at y 0.8, 0.4, -0.4, -0.8
+
+    def at(u: float) -> float:
+        return seen_in_cell(BoundingBox(u_min=u - 5, v_min=300, u_max=u + 5, v_max=320), cell).y
+
+    assert at(320) == pytest.approx(0.0, abs=1e-3)
+    assert at(240) == pytest.approx(0.6, abs=1e-3)
+    assert at(400) == pytest.approx(-0.6, abs=1e-3)
+    assert at(460) == pytest.approx(-0.9, abs=1e-3)  # beyond the last line, at its scale
