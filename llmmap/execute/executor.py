@@ -1,4 +1,4 @@
-"""The ground truth: run a parallel plan step by step, both hands at once, from the true state.
+"""The ground truth: run a parallel plan step by step, every hand at once, from the true state.
 
 The rules, each checked at every step:
 1. every action names a skill of the domain with arguments of the right types;

@@ -44,7 +44,7 @@ _FMAP_ERROR = re.compile(r"[Ee]rror|[Ee]xception|not available")
 
 
 class FmapPlanner:
-    """FMAP on the two-agent view; FMAP's own time steps kept when they are valid."""
+    """FMAP on the multi-agent view, one agent per hand; its own time steps kept when valid."""
 
     name = "fmap"
 
