@@ -53,7 +53,13 @@ def joint_plan() -> ParallelPlan:
                 act("release", "left", "b1", "b1_spot", "left_area", hands=("left",)),
                 act("release", "right", "b2", "b2_spot", "right_area", hands=("right",)),
             ),
-            (act("co_hold", "box", "box_spot", "overlap_area", hands=("left", "right")),),
+            (
+                act(
+                    "co_hold",
+                    *("left", "right", "box", "box_spot", "overlap_area"),
+                    hands=("left", "right"),
+                ),
+            ),
         ),
         order=((0, 2), (1, 3), (0, 3), (2, 4), (3, 4)),
     )
