@@ -139,9 +139,12 @@ def test_a_scene_without_a_cell_is_on_nicol(tmp_path, capsys):
 def test_cell_naming_the_inputs_own_cell_plans_as_without_it(tmp_path, capsys):
     path = tmp_path / "task.json"
     assert main(["generate", "--task", "stackblock-4", "--seed", "2", "-o", str(path)]) == 0
-    code, out, err = run(capsys, "plan", "--task-file", str(path), "--cell", "nicol")
+    plan = tmp_path / "plan.json"
+    code, _, err = run(
+        capsys, "plan", "--task-file", str(path), "--cell", "nicol", "--json", str(plan)
+    )
     assert code == 0, err
-    assert "proven" in out or "minimal" in out
+    assert json.loads(plan.read_text())["hands"] == ["left", "right"]
 
 
 def test_a_scene_cell_called_like_a_shipped_one_but_different_is_refused(tmp_path, capsys):
