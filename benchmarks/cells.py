@@ -281,7 +281,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p.add_argument("--blocks", type=lambda t: [int(n) for n in names(t)], default=[4, 6, 8, 10])
     p.add_argument("--cells", type=names, default=list(HANDS_CELLS), help="(b), (c)")
-    p.add_argument("--timeout", type=float, default=60.0, help="optimal and sequential, s")
+    p.add_argument("--timeout", type=float, default=60.0, help="the optimal planner's limit, s")
+    p.add_argument(
+        "--sequential-timeout", type=float, default=120.0, help="sequential's limit, s (b)"
+    )
     p.add_argument("--fmap-timeout", type=float, default=60.0, help="FMAP's limit, s")
     p.add_argument("--parallel", choices=PARALLEL_MODES, default=DEFAULT_MODE)
     p.add_argument("--out", default="cells-bench.json", help="JSON of every measurement")
@@ -298,7 +301,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     def log(line: str) -> None:
         print(line, file=sys.stderr, flush=True)
 
-    timeouts = {OPTIMAL: args.timeout, SEQUENTIAL: args.timeout, FMAP: args.fmap_timeout}
+    timeouts = {OPTIMAL: args.timeout, SEQUENTIAL: args.sequential_timeout, FMAP: args.fmap_timeout}
     run = Runner(args.parallel, timeouts, log)
     tables = []
     if "a" in args.parts:
