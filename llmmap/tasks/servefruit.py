@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import random
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
@@ -65,12 +65,23 @@ TEMPLATES = (
 TABLE_CENTRE = Position(x=0.7, y=0.0)
 
 
-def goal(fruits: Iterable[str], bowl: str, serve: str) -> tuple[Atom, ...]:
+def goal(
+    fruits: Iterable[str], bowl: str, serve: str, hands: Sequence[str] = ("left", "right")
+) -> tuple[Atom, ...]:
     """Every fruit in the bowl, the bowl held up by both hands at the serve point."""
     return (
         *(Atom("on", (f, bowl)) for f in sorted(fruits)),
         Atom("object_at_point", (bowl, serve)),
-        *(Atom("lifting", (bowl, hand)) for hand in ("left", "right")),
+        *(Atom("lifting", (bowl, hand)) for hand in hands),
+    )
+
+
+def instruction(rng: random.Random, fruits: Sequence[str]) -> str:
+    """One of the templates, the fruits in a random order, a random verb and word for the
+    person."""
+    f1, f2 = rng.sample(fruits, 2)
+    return rng.choice(TEMPLATES).format(
+        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
     )
 
 
@@ -126,16 +137,12 @@ def generate(seed: int) -> Task:
     points = (*hand_origins(), serve, *handovers, centre)
     scene = Scene(objects=(*fruit, bowl), points=points, human=human)
     target = ServeFruitTarget(fruits=("apple", "banana"), bowl=bowl.name, serve_point=serve.name)
-    f1, f2 = rng.sample(target.fruits, 2)
-    instruction = rng.choice(TEMPLATES).format(
-        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
-    )
     return Task(
         family=FAMILY,
         seed=seed,
         variant=layout.label,
         scene=scene,
-        instruction=instruction,
+        instruction=instruction(rng, target.fruits),
         goal_pddl=goal_to_pddl(goal(target.fruits, target.bowl, target.serve_point)),
         target=target,
     )

@@ -8,14 +8,11 @@ starts in the left or the right area, as in ServeFruit; on a longer cell it cros
 from __future__ import annotations
 
 import random
-from collections.abc import Iterable, Sequence
 
-from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
 from llmmap.scene.model import Frozen, PointKind, Position, Scene, ScenePoint
 from llmmap.tasks import servefruit
 from llmmap.tasks.common import (
-    HUMAN_WORDS,
     NICOL,
     CellGeometry,
     Placer,
@@ -60,15 +57,6 @@ def variants(geometry: CellGeometry) -> tuple[Layout, ...]:
     return tuple(layouts)
 
 
-def goal(fruits: Iterable[str], bowl: str, serve: str, hands: Sequence[str]) -> tuple[Atom, ...]:
-    """Every fruit in the bowl, the bowl held up by these two hands at the serve point."""
-    return (
-        *(Atom("on", (f, bowl)) for f in sorted(fruits)),
-        Atom("object_at_point", (bowl, serve)),
-        *(Atom("lifting", (bowl, hand)) for hand in hands),
-    )
-
-
 def _stops(geometry: CellGeometry, layout: Layout) -> tuple[ScenePoint, ...]:
     """A point to push the bowl to in every area after its own, up to the human's."""
     names = geometry.cell.area_names
@@ -105,16 +93,13 @@ def generate(seed: int, geometry: CellGeometry = NICOL) -> Task:
     scene = Scene(objects=(*fruit, bowl), points=points, human=human, **geometry.scene_fields())
     target = ServeFruitTarget(fruits=("apple", "banana"), bowl=bowl.name, serve_point=serve.name)
     hands = geometry.cell.hands_reaching(layout.human)[:2]
-    f1, f2 = rng.sample(target.fruits, 2)
-    instruction = rng.choice(servefruit.TEMPLATES).format(
-        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
-    )
+    atoms = servefruit.goal(target.fruits, target.bowl, target.serve_point, hands)
     return Task(
         family=FAMILY,
         seed=seed,
         variant=layout.label,
         scene=scene,
-        instruction=instruction,
-        goal_pddl=goal_to_pddl(goal(target.fruits, target.bowl, target.serve_point, hands)),
+        instruction=servefruit.instruction(rng, target.fruits),
+        goal_pddl=goal_to_pddl(atoms),
         target=target,
     )
