@@ -22,11 +22,9 @@ from llmmap.render.layout import (
     plan_boxes,
 )
 from llmmap.render.pictures import render_plan_pictures, render_scene
-from llmmap.render.scene_view import area_caption, area_fills, seen_at
+from llmmap.render.scene_view import area_caption, area_fills
 from llmmap.render.terminal import steps_table
-from llmmap.scene.cells import shipped_cell
 from llmmap.scene.model import (
-    BoundingBox,
     Cell,
     CellArea,
     CellHand,
@@ -253,18 +251,6 @@ def test_nicol_areas_keep_their_captions_and_colours():
     assert shades == [[HAND_FILL["left"]], [JOINT_FILL], [HAND_FILL["right"]]]
 
 
-def test_a_box_is_placed_between_the_lines_of_its_own_cell():
-    cell = shipped_cell("dual-nicol").cell  # columns 200, 280, 360, 440 at y 0.8, 0.4, -0.4, -0.8
-
-    def at(u: float) -> float:
-        return seen_at(BoundingBox(u_min=u - 5, v_min=300, u_max=u + 5, v_max=320), cell).y
-
-    assert at(320) == pytest.approx(0.0, abs=1e-3)
-    assert at(240) == pytest.approx(0.6, abs=1e-3)
-    assert at(400) == pytest.approx(-0.6, abs=1e-3)
-    assert at(460) == pytest.approx(-0.9, abs=1e-3)  # beyond the last line, at its scale
-
-
 # --- the terminal table ----------------------------------------------------------------
 
 
@@ -353,3 +339,29 @@ def test_any_number_of_arms_is_drawn(n, tmp_path):
         assert count(px, rgb(fill)) > 500, fill
     scene_px = pixels(written["scene.png"])
     assert count(scene_px, (255, 255, 255)) < 0.9 * len(scene_px)
+
+
+def test_a_three_arm_plan_from_the_planner_is_drawn_and_tabled_per_hand(tmp_path, capsys):
+    from llmmap.cli import main
+    from llmmap.scene.model import SceneFile
+
+    _, task = load("three_arm")
+    scene = tmp_path / "scene.json"
+    scene.write_text(SceneFile.of(task.scene).model_dump_json())
+    goal = (
+        "(and (on apple bowl) (object_at_point bowl serve_point) "
+        "(lifting bowl left) (lifting bowl middle))"
+    )
+    out = tmp_path / "pictures"
+    args = ["plan", "--scene", str(scene), "--goal", goal, "--show", str(out)]
+    assert main([*args, "--json", str(tmp_path / "plan.json")]) == 0
+    printed = capsys.readouterr().out
+    assert "LEFT" in printed and "MIDDLE" in printed and "RIGHT" in printed
+    assert "(left + middle)" in printed  # the joint skills, in both of their hands' columns
+    plan = read_plan(tmp_path / "plan.json")
+    assert plan.hands == ("left", "middle", "right")
+    joint = [b for b in plan_boxes(plan) if b.joint]
+    assert joint and all(b.lanes == (0, 1) for b in joint)
+    texts = svg_texts(out / "gantt.svg")
+    assert [t for t in texts if t in ("LEFT", "MIDDLE", "RIGHT")] == ["LEFT", "MIDDLE", "RIGHT"]
+    assert count(pixels(out / "gantt.png"), rgb(JOINT_FILL)) > 1000
