@@ -95,6 +95,8 @@ class CellGeometry(Frozen):
         the outer lines, the nearest two): a line on the table is seen at its own column, so
         a detector box's centre lies in the area its object is in (NICOL: the default)."""
         lines = self.cell.lines
+        if len(lines) < 2:
+            return Camera()
         i = next((k for k in range(len(lines) - 2) if y >= lines[k + 1].y), len(lines) - 2)
         left, right = lines[i], lines[i + 1]
         near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)

@@ -8,6 +8,7 @@ import pytest
 
 from llmmap.errors import InputError, SceneError
 from llmmap.pddl.parser import parse_goal
+from llmmap.scene.camera import seen_in_cell
 from llmmap.scene.cells import cell_names, shipped_cell
 from llmmap.scene.model import PointKind
 from llmmap.scene.recognizer import Evidence, recognize
@@ -66,6 +67,15 @@ def test_boxes_and_positions_put_everything_in_the_same_area(cell, family):
         by_box, by_position = recognize(scene), recognize(scene, prefer=Evidence.POSITION)
         for r in by_box.items:
             assert r.area_name == by_position.area_name_of(r.name), (seed, r)
+
+
+@pytest.mark.parametrize("cell", MULTI)
+def test_a_box_is_seen_back_where_its_object_is(cell):
+    """The scene stage reads a box through the same cell lines the generator drew it with."""
+    for seed in SEEDS:
+        for o in generate("stackblock-10", seed, cell).scene.objects:
+            seen = seen_in_cell(o.bbox, shipped_cell(cell).cell)
+            assert seen.y == pytest.approx(o.position.y, abs=0.002), (seed, o.name)
 
 
 @pytest.mark.parametrize("cell", MULTI)
