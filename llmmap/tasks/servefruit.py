@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import random
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 from llmmap.pddl.model import Atom
 from llmmap.pddl.writer import goal_to_pddl
 from llmmap.scene.model import Area, Frozen, PointKind, Position, Scene, SceneObject, ScenePoint
 from llmmap.tasks.common import (
     HUMAN_WORDS,
+    NICOL,
+    CellGeometry,
     Placer,
     fixed_spots,
     hand_origins,
@@ -63,22 +65,34 @@ TEMPLATES = (
 TABLE_CENTRE = Position(x=0.7, y=0.0)
 
 
-def goal(fruits: Iterable[str], bowl: str, serve: str) -> tuple[Atom, ...]:
+def goal(
+    fruits: Iterable[str], bowl: str, serve: str, hands: Sequence[str] = ("left", "right")
+) -> tuple[Atom, ...]:
     """Every fruit in the bowl, the bowl held up by both hands at the serve point."""
     return (
         *(Atom("on", (f, bowl)) for f in sorted(fruits)),
         Atom("object_at_point", (bowl, serve)),
-        *(Atom("lifting", (bowl, hand)) for hand in ("left", "right")),
+        *(Atom("lifting", (bowl, hand)) for hand in hands),
     )
 
 
-def make_bowl(placer: Placer, area: Area) -> SceneObject:
+def instruction(rng: random.Random, fruits: Sequence[str]) -> str:
+    """One of the templates, the fruits in a random order, a random verb and word for the
+    person."""
+    f1, f2 = rng.sample(fruits, 2)
+    return rng.choice(TEMPLATES).format(
+        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
+    )
+
+
+def make_bowl(placer: Placer, area: Area | str, geometry: CellGeometry = NICOL) -> SceneObject:
     """The red bowl: a container, too big for one hand."""
     return make_object(
         "bowl",
         "bowl",
         placer.place(area, BOWL_SIZE),
         BOWL_SIZE,
+        geometry,
         color="red",
         graspable=False,
         bulky=True,
@@ -86,13 +100,16 @@ def make_bowl(placer: Placer, area: Area) -> SceneObject:
     )
 
 
-def make_fruit(placer: Placer, apple: Area, banana: Area) -> tuple[SceneObject, ...]:
+def make_fruit(
+    placer: Placer, apple: Area | str, banana: Area | str, geometry: CellGeometry = NICOL
+) -> tuple[SceneObject, ...]:
     return tuple(
         make_object(
             name,
             "fruit",
             placer.place(area, FRUIT_SIZE[name]),
             FRUIT_SIZE[name],
+            geometry,
             color=FRUIT_COLOR[name],
         )
         for name, area in (("apple", apple), ("banana", banana))
@@ -120,16 +137,12 @@ def generate(seed: int) -> Task:
     points = (*hand_origins(), serve, *handovers, centre)
     scene = Scene(objects=(*fruit, bowl), points=points, human=human)
     target = ServeFruitTarget(fruits=("apple", "banana"), bowl=bowl.name, serve_point=serve.name)
-    f1, f2 = rng.sample(target.fruits, 2)
-    instruction = rng.choice(TEMPLATES).format(
-        f1=f1, f2=f2, put=rng.choice(("put", "place", "set")), human=rng.choice(HUMAN_WORDS)
-    )
     return Task(
         family=FAMILY,
         seed=seed,
         variant=layout.label,
         scene=scene,
-        instruction=instruction,
+        instruction=instruction(rng, target.fruits),
         goal_pddl=goal_to_pddl(goal(target.fruits, target.bowl, target.serve_point)),
         target=target,
     )
