@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -171,24 +173,44 @@ class ProcessTime(BaseModel):
     cpu_s: float  # the process and everything it started
 
 
-def cli_process_times(families: list[str], seeds: int, parallel: str) -> list[ProcessTime]:
-    """Wall and CPU time of whole `llmmap plan` processes, Python start-up included."""
-    times = []
-    for family in families:
-        for seed in range(seeds):
-            start = time.perf_counter()
-            cpu_start = cpu_seconds()
-            command = ["plan", "--task", family, "--seed", str(seed), "--parallel", parallel]
-            subprocess.run(
-                [sys.executable, "-m", "llmmap.cli", *command],
-                capture_output=True,
-                check=False,
-                timeout=300,
-            )
-            times.append(
-                ProcessTime(wall_s=time.perf_counter() - start, cpu_s=cpu_seconds() - cpu_start)
-            )
+def cli_process_times(
+    families: list[str], seeds: int, parallel: str, bytecode: bool = True
+) -> list[ProcessTime]:
+    """Wall and CPU time of whole `llmmap plan` processes, Python start-up included.
+
+    With `bytecode`, the processes share a bytecode cache in a temporary folder, filled by one
+    run before the timed ones, as an installed package's is when pip compiles it; without it,
+    what the environment says (PYTHONDONTWRITEBYTECODE=1 compiles llmmap's source in every
+    process, about 0.1 s)."""
+    with tempfile.TemporaryDirectory(prefix="llmmap-pycache-") as cache:
+        env = dict(os.environ)
+        if bytecode:
+            env.pop("PYTHONDONTWRITEBYTECODE", None)
+            env["PYTHONPYCACHEPREFIX"] = cache
+            _plan_process(families[0], 0, parallel, env)
+        times = []
+        for family in families:
+            for seed in range(seeds):
+                start = time.perf_counter()
+                cpu_start = cpu_seconds()
+                _plan_process(family, seed, parallel, env)
+                times.append(
+                    ProcessTime(
+                        wall_s=time.perf_counter() - start, cpu_s=cpu_seconds() - cpu_start
+                    )
+                )
     return times
+
+
+def _plan_process(family: str, seed: int, parallel: str, env: dict[str, str]) -> None:
+    command = ["plan", "--task", family, "--seed", str(seed), "--parallel", parallel]
+    subprocess.run(
+        [sys.executable, "-m", "llmmap.cli", *command],
+        capture_output=True,
+        check=False,
+        timeout=300,
+        env=env,
+    )
 
 
 def differences(rows: list[Measurement], expected_file: str) -> list[str]:
@@ -238,6 +260,12 @@ def main() -> int:
         default=5,
         help="seeds per family for the whole-process timing (0 to skip)",
     )
+    parser.add_argument(
+        "--no-bytecode-cache",
+        action="store_true",
+        help="whole processes compile llmmap's source each time if the environment says so "
+        "(PYTHONDONTWRITEBYTECODE), instead of sharing a bytecode cache",
+    )
     parser.add_argument("--out", default="bench-planners.json")
     parser.add_argument(
         "--expect",
@@ -277,7 +305,11 @@ def main() -> int:
                     flush=True,
                 )
     process = (
-        cli_process_times(families, args.process_seeds, args.parallel) if args.process_seeds else []
+        cli_process_times(
+            families, args.process_seeds, args.parallel, not args.no_bytecode_cache
+        )
+        if args.process_seeds
+        else []
     )
     print(
         f"## Planners on the paper's instances (seeds 0–{args.seeds - 1}, {machine}, "
@@ -299,6 +331,7 @@ def main() -> int:
             f"\nWhole `llmmap plan` process (default planner, {len(process)} runs): median "
             f"{statistics.median(wall):.2f} s, p90 {quantile(wall, 0.9):.2f} s; CPU median "
             f"{statistics.median(cpu):.2f} s"
+            + ("; bytecode compiled each time" if args.no_bytecode_cache else "; bytecode cached")
         )
     save(args.out, machine, rows, scaling, process, args.parallel)
     print(f"\nwrote {args.out}", file=sys.stderr)

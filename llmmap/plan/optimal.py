@@ -249,10 +249,14 @@ def _exclusive_parts(
 ) -> list[list[int]]:
     """Split the members so that no two of a part can apply in one state: otherwise both
     would be chosen at once, and a class stands for one action."""
+    # Each member's facts are consistent (its action's precondition is), so two members may
+    # apply together exactly when every fact of one may hold alongside all those of the other.
+    mask = {i: reach.mask(grouped[i]) for i in members}
+    along = {i: reach.alongside(grouped[i]) for i in members}
     parts: list[list[int]] = []
     for i in members:
         for part in parts:
-            if all(not reach.consistent(grouped[i] | grouped[j]) for j in part):
+            if all(along[i] & mask[j] != mask[j] for j in part):
                 part.append(i)
                 break
         else:
@@ -491,7 +495,9 @@ class StepPlanner:
     configuration (`restarts`): proving barman pfile01-001's makespan 31 took 9-14 % less CPU
     time in two paired runs (76 s against 89 s, 90 s against 98 s, the machine busy), and the
     StackBlock-5 median was unchanged; `trendy` itself was faster on barman but about 8 %
-    slower on StackBlock-5."""
+    slower on StackBlock-5.  The ground program's choice and cardinality rules stay as they
+    are instead of being rewritten into plain rules (`--trans-ext=no`): about 7 % less CPU time
+    on StackBlock-5 in three paired runs, the IPC instances unchanged."""
 
     name = "optimal"
     sequential = False
@@ -503,7 +509,7 @@ class StepPlanner:
         fewest_share: float = FEWEST_SHARE,
         restarts: str | None = "D,100,0.7",
     ) -> None:
-        self.options = [f"--configuration={configuration}"]
+        self.options = [f"--configuration={configuration}", "--trans-ext=no"]
         if restarts is not None:
             self.options.append(f"--restarts={restarts}")
         self.max_horizon = max_horizon
