@@ -94,18 +94,18 @@ class LlmDirectPlanner:
                 instruction=example.instruction,
                 answer=json.dumps({"steps": example.plan}),
             )
-            for number, example in enumerate(prompts.examples(), 1)
+            for number, example in enumerate(prompts.examples(scene), 1)
         ]
         task = prompts.fill(
             "direct_task.txt",
             knowledge=prompts.knowledge(scene),
             domain=domain_text().strip(),
-            examples="\n\n".join(shown),
+            examples=prompts.examples_text(scene, shown),
             scene=self.describe(scene, recognize(scene)).strip(),
             instruction=instruction.strip(),
             format=self._format(),
         )
-        return (system(prompts.text("system.txt").strip()), user(task))
+        return (system(prompts.system_text(scene)), user(task))
 
     def request(self, messages: Sequence[Message], scene: Scene, attempt: int) -> ChatRequest:
         constraint = None

@@ -1,7 +1,7 @@
-"""Differential IK for both arms in one quadratic program (mink), with joint and speed limits.
+"""Differential IK for all arms in one quadratic program (mink), with joint and speed limits.
 
-The IK runs on a model of the two arms alone, at the same bases as in the world: its joint
-solution is the position target of the world's arm servos.  One solve covers both hands, so
+The IK runs on a model of the arms alone, at the same bases as in the world: its joint
+solution is the position target of the world's arm servos.  One solve covers every hand, so
 a joint skill's two hands move as one."""
 
 from __future__ import annotations
@@ -14,7 +14,14 @@ import mujoco
 import numpy as np
 
 from llmmap.scene.model import Scene
-from llmmap.simulate.world import ARM_JOINTS, EE_SITE, HANDS, arm_base, arms_only_model
+from llmmap.simulate.world import (
+    ARM_JOINTS,
+    EE_SITE,
+    arm_base,
+    arms_only_model,
+    hand_names,
+    outward,
+)
 
 # Franka Panda joint speed limits (rad/s), from its datasheet.
 JOINT_SPEED = (2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61)
@@ -27,11 +34,23 @@ HOME_LEFT = np.array([0.398, -0.877, -0.852, -2.759, -0.684, 0.417, -2.592])
 # The right arm mirrors it in the x-z plane: the joints about vertical axes change sign.
 MIRROR = np.array([-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
 HOME = {"left": HOME_LEFT, "right": HOME_LEFT * MIRROR}
+
+
+def home(scene: Scene, hand: str) -> np.ndarray:
+    """An arm's ready pose: the left arm's, or its mirror for an arm right of the cell's
+    middle, so that every elbow leans away from the arms on the other side."""
+    return HOME["left"] if outward(scene, hand) > 0 else HOME["right"]
 POSITION_COST = 1.0
 ORIENTATION_COST = 0.15  # metres matter more than a few degrees of wrist ...
 PRECISE_ORIENTATION_COST = 0.5  # ... except where the orientation is the point (pouring)
 POSTURE_COST = 1e-2  # keeps the redundant elbow near the ready pose
 SOLVER = "daqp"
+# The arms keep this far apart (m) in the IK, watched from this distance on; the base links
+# (the parts that do not move sideways) are left out.
+ARMS_AVOID_EACH_OTHER = True
+ARM_GAP = 0.02
+ARM_DETECT = 0.12
+BASE_LINKS = ("panda0_link0", "panda0_link1", "panda0_link2")
 OFFLINE_TICKS = 200  # iterations of a solve from the ready pose ...
 OFFLINE_DT = 0.05  # ... each this long: speed limits allow a big move in 10 s
 DAMPING = 1e-3
@@ -51,8 +70,12 @@ class Pose:
 
 
 class DualArmIK:
+    """The IK of all the cell's arms (two on NICOL, hence the name)."""
+
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
+        self.hands = hand_names(scene)
+        self.home = {hand: home(scene, hand) for hand in self.hands}
         self._ready_sites: dict[str, np.ndarray] = {}
         self.model = arms_only_model(scene)
         self.configuration = mink.Configuration(self.model)
@@ -64,28 +87,52 @@ class DualArmIK:
                 orientation_cost=ORIENTATION_COST,
                 lm_damping=0.01,
             )
-            for hand in HANDS
+            for hand in self.hands
         }
         self.posture = mink.PostureTask(self.model, cost=POSTURE_COST)
         speeds = {
             f"{hand}/{joint}": speed
-            for hand in HANDS
+            for hand in self.hands
             for joint, speed in zip(ARM_JOINTS, JOINT_SPEED, strict=True)
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
+        if ARMS_AVOID_EACH_OTHER and len(self.hands) > 1:
+            self.limits.append(self._arms_apart())
         self._joint_ids = {
             hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
-            for hand in HANDS
+            for hand in self.hands
         }
         self.qpos_index = {
             hand: np.array([self.model.joint(f"{hand}/{j}").qposadr[0] for j in ARM_JOINTS])
-            for hand in HANDS
+            for hand in self.hands
         }
         q = self.model.qpos0.copy()
-        for hand in HANDS:
-            q[self.qpos_index[hand]] = HOME[hand]
+        for hand in self.hands:
+            q[self.qpos_index[hand]] = self.home[hand]
         self.configuration.update(q)
         self.posture.set_target(q)
+
+    def _arms_apart(self) -> mink.CollisionAvoidanceLimit:
+        """Neighbouring arms keep ARM_GAP between their bodies, from the elbow on: the QP
+        slows a joint motion that would bring them closer."""
+        m = self.model
+
+        def geoms(hand: str) -> list[int]:
+            return [
+                g
+                for g in range(m.ngeom)
+                if (m.geom_contype[g] or m.geom_conaffinity[g])
+                and m.body(m.geom_bodyid[g]).name.startswith(f"{hand}/")
+                and m.body(m.geom_bodyid[g]).name.split("/")[1] not in BASE_LINKS
+            ]
+
+        pairs = [(geoms(a), geoms(b)) for a, b in zip(self.hands, self.hands[1:], strict=False)]
+        return mink.CollisionAvoidanceLimit(
+            m,
+            pairs,
+            minimum_distance_from_collisions=ARM_GAP,
+            collision_detection_distance=ARM_DETECT,
+        )
 
     def arm_q(self, hand: str) -> np.ndarray:
         return self.configuration.q[self.qpos_index[hand]].copy()
@@ -106,7 +153,7 @@ class DualArmIK:
         hands in `precise` keep their orientation closely, those also in `heading_free` only
         their tilt (a round cup's turn about the hand's axis does not matter, and holding it
         too had the IK give up centimetres of position at the wrist's joint limit)."""
-        for hand in HANDS:
+        for hand in self.hands:
             self.frames[hand].set_target(targets[hand].se3())
             cost = np.full(3, PRECISE_ORIENTATION_COST if hand in precise else ORIENTATION_COST)
             if hand in heading_free:
@@ -130,10 +177,10 @@ class DualArmIK:
         from which a target is out of its reach though not out of the arm's; this finds a
         solution from the ready pose instead, for the arm to swing over to.  Failing that, from
         the ready pose turned about the base towards the target, and from where the arm is."""
-        turned = HOME[hand].copy()
+        turned = self.home[hand].copy()
         turned[0] += self._azimuth_change(hand, target.position)
         best = None
-        for seed in (HOME[hand], turned, self.arm_q(hand)):
+        for seed in (self.home[hand], turned, self.arm_q(hand)):
             solution = self.solve_from(hand, seed, target)
             if solution is None:
                 continue
@@ -143,6 +190,39 @@ class DualArmIK:
             if position_error <= tolerance and (best is None or angle_error < best[1]):
                 best = (q, angle_error)
         return None if best is None else best[0]
+
+    def reaches(self, hand: str, target: Pose, tolerance: float, angle_tolerance: float) -> bool:
+        """Whether the arm brings its hand to `target` within both tolerances, solved offline
+        from the ready pose, turned towards it, or from where the arm is."""
+        return self.reach_solution(hand, target, tolerance, angle_tolerance) is not None
+
+    def reach_solution(
+        self, hand: str, target: Pose, tolerance: float, angle_tolerance: float
+    ) -> np.ndarray | None:
+        turned = self.home[hand].copy()
+        turned[0] += self._azimuth_change(hand, target.position)
+        for seed in (self.home[hand], turned, self.arm_q(hand)):
+            solution = self.solve_from(hand, seed, target)
+            if solution is not None and solution[1] <= tolerance and solution[2] <= angle_tolerance:
+                return solution[0]
+        return None
+
+    def clearance(self, hand: str, q: np.ndarray) -> float:
+        """The least distance from the arm, at joints `q`, to the other arms where they are
+        now, measured between points along their links (elbow to wrist): what keeps them
+        apart, roughly."""
+        full = self.configuration.q.copy()
+        full[self.qpos_index[hand]] = q
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = full
+        mujoco.mj_kinematics(self.model, data)
+        points = {h: _link_points(self.model, data, h) for h in self.hands}
+        mine = points[hand]
+        others = [p for h, p in points.items() if h != hand]
+        if not others:
+            return math.inf
+        theirs = np.vstack(others)
+        return float(np.min(np.linalg.norm(mine[:, None, :] - theirs[None, :, :], axis=2)))
 
     def _azimuth_change(self, hand: str, at: np.ndarray) -> float:
         """How far the arm turns about its base from the ready pose's hand to `at`."""
@@ -156,7 +236,7 @@ class DualArmIK:
 
     def _ready_site(self, hand: str) -> np.ndarray:
         q = self.configuration.q.copy()
-        q[self.qpos_index[hand]] = HOME[hand]
+        q[self.qpos_index[hand]] = self.home[hand]
         return (
             mink.Configuration(self.model, q)
             .get_transform_frame_to_world(f"{hand}/{EE_SITE}", "site")
@@ -224,3 +304,14 @@ def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
     mat = np.zeros(9)
     mujoco.mju_quat2Mat(mat, quat)
     return mat.reshape(3, 3)
+
+
+LINKS = tuple(f"panda0_link{i}" for i in range(3, 8))  # elbow .. wrist flange
+
+
+def _link_points(model: mujoco.MjModel, data: mujoco.MjData, hand: str) -> np.ndarray:
+    """The origins of an arm's links from the elbow to the wrist and the points between them:
+    not the hand, which a joint skill or a pour brings near the other hand on purpose."""
+    origins = [data.xpos[model.body(f"{hand}/{link}").id] for link in LINKS]
+    between = [(a + b) / 2 for a, b in zip(origins, origins[1:], strict=False)]
+    return np.array(origins + between)
