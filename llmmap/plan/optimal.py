@@ -100,11 +100,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
     )
     task = GroundTask(kept, task.init, task.goal, task.hands)
     fluents = _fluents(task)
-    # h^2 finds every pair of a fact group in the tasks seen; the union makes sure of it.
-    pairs = set(reach.mutex_pairs(fluents))
-    for g in groups:
-        pairs |= set(combinations(sorted(g.facts & fluents, reverse=True), 2))
-    mutexes = tuple(sorted(pairs))
+    mutexes = _mutexes(fluents, groups, reach)
     layers = relaxed_layers(task.actions, task.init)
     depth = layers.depth(task.goal)
     assert depth is not None, "h^2 reaches the goal, so the delete relaxation does"
@@ -126,6 +122,24 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         max(layers.fact_layer.values(), default=0),
         action_costs(domain, problem, task.actions),
     )
+
+
+def _mutexes(
+    fluents: set[Atom], groups: Sequence[FactGroup], reach: PairReach
+) -> tuple[tuple[Atom, Atom], ...]:
+    """Return the pairs of fluents the encoding keeps apart: those of each fact group, and the
+    pairs h^2 finds where a fact is in no group.  h^2's other pairs, across groups, cost more
+    grounding than their propagation saves: about 30 % of the CPU time on StackBlock-8 with
+    four hands (the dual-nicol cell), and within the noise on StackBlock-5 with two."""
+    pairs: set[tuple[Atom, Atom]] = set()
+    grouped: set[Atom] = set()
+    for g in groups:
+        mine = g.facts & fluents
+        pairs |= set(combinations(sorted(mine, reverse=True), 2))
+        grouped |= mine
+    loose = fluents - grouped
+    pairs |= {(p, q) for p, q in reach.mutex_pairs(fluents) if p in loose or q in loose}
+    return tuple(sorted(pairs))
 
 
 def _fluents(task: GroundTask) -> set[Atom]:
@@ -249,10 +263,14 @@ def _exclusive_parts(
 ) -> list[list[int]]:
     """Split the members so that no two of a part can apply in one state: otherwise both
     would be chosen at once, and a class stands for one action."""
+    # Each member's facts are consistent (its action's precondition is), so two members may
+    # apply together exactly when every fact of one may hold alongside all those of the other.
+    mask = {i: reach.mask(grouped[i]) for i in members}
+    along = {i: reach.alongside(grouped[i]) for i in members}
     parts: list[list[int]] = []
     for i in members:
         for part in parts:
-            if all(not reach.consistent(grouped[i] | grouped[j]) for j in part):
+            if all(along[i] & mask[j] != mask[j] for j in part):
                 part.append(i)
                 break
         else:
@@ -491,7 +509,9 @@ class StepPlanner:
     configuration (`restarts`): proving barman pfile01-001's makespan 31 took 9-14 % less CPU
     time in two paired runs (76 s against 89 s, 90 s against 98 s, the machine busy), and the
     StackBlock-5 median was unchanged; `trendy` itself was faster on barman but about 8 %
-    slower on StackBlock-5."""
+    slower on StackBlock-5.  The ground program's choice and cardinality rules stay as they
+    are instead of being rewritten into plain rules (`--trans-ext=no`): about 7 % less CPU time
+    on StackBlock-5 in three paired runs, the IPC instances unchanged."""
 
     name = "optimal"
     sequential = False
@@ -503,7 +523,7 @@ class StepPlanner:
         fewest_share: float = FEWEST_SHARE,
         restarts: str | None = "D,100,0.7",
     ) -> None:
-        self.options = [f"--configuration={configuration}"]
+        self.options = [f"--configuration={configuration}", "--trans-ext=no"]
         if restarts is not None:
             self.options.append(f"--restarts={restarts}")
         self.max_horizon = max_horizon
