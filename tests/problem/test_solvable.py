@@ -9,12 +9,20 @@ import pytest
 from llmmap.domain import bimanual_domain
 from llmmap.pddl.grounding import GroundAction, GroundTask, ground
 from llmmap.pddl.model import Atom
+from llmmap.pipeline import plan_task
 from llmmap.problem.writer import BuiltinProblemWriter
 from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES, generate
 
 # The mixed families have up to seven objects: a best-first search takes seconds on some, so
 # they run with the slow tests (tests/tasks/test_mixed_families.py plans them all as well).
-SEARCHED = [f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow) for f in FAMILIES]
+# Piles of seven blocks and more lie beyond the search's state limit (it finds nothing for
+# stackblock-7 within 300,000 states); Fast Downward shows those solvable instead.
+TALL_STACKS = [f"stackblock-{n}" for n in range(7, 11)]
+SEARCHED = [
+    f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow)
+    for f in FAMILIES
+    if f not in TALL_STACKS
+]
 
 
 def find_plan(task: GroundTask, limit: int = 300_000) -> list[GroundAction] | None:
@@ -68,6 +76,15 @@ def test_every_task_is_solvable(family, seed):
     plan = find_plan(grounded)
     assert plan is not None, f"{family} seed {seed} ({task.variant}) found no plan"
     assert replay(grounded, plan)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("family", TALL_STACKS)
+@pytest.mark.parametrize("seed", range(3))
+def test_every_tall_stack_is_solvable(family, seed):
+    pytest.importorskip("up_fast_downward")
+    run = plan_task(generate(family, seed), planner="seq-deorder", timeout=120)
+    assert run.report.success, f"{family} seed {seed}: {run.report.failure}"
 
 
 def test_the_search_reports_an_unreachable_goal():
