@@ -15,9 +15,10 @@ from llmmap.tasks.registry import FAMILIES, PAPER_FAMILIES, generate
 
 # The mixed families have up to seven objects: a best-first search takes seconds on some, so
 # they run with the slow tests (tests/tasks/test_mixed_families.py plans them all as well).
-# Piles of seven blocks and more lie beyond the search's state limit (it finds nothing for
-# stackblock-7 within 300,000 states); Fast Downward shows those solvable instead.
-TALL_STACKS = [f"stackblock-{n}" for n in range(7, 11)]
+# Six blocks and more lie beyond the search's state limit (it finds nothing for some
+# stackblock-6 and every stackblock-7 within 300,000 states); Fast Downward shows those
+# solvable instead.
+TALL_STACKS = [f"stackblock-{n}" for n in range(6, 11)]
 SEARCHED = [
     f if f in PAPER_FAMILIES else pytest.param(f, marks=pytest.mark.slow)
     for f in FAMILIES
