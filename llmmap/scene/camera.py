@@ -8,7 +8,9 @@ point on a line on the table projects onto the same line in the image.
 
 from __future__ import annotations
 
-from llmmap.scene.model import AreaLines, BoundingBox, Cell, Frozen, Position
+from collections.abc import Callable
+
+from llmmap.scene.model import AreaLines, BoundingBox, Cell, CellLine, Frozen, Position
 
 
 class Camera(Frozen):
@@ -44,20 +46,34 @@ class Camera(Frozen):
 DEFAULT_CAMERA = Camera()
 
 
-def seen_in_cell(box: BoundingBox, cell: Cell) -> Position:
-    """Where the default camera sees a box's centre, with the image columns of the cell's lines.
+def camera_around_y(cell: Cell, y: float) -> Camera:
+    """The default camera with the image columns of the two cell lines around table y (beyond
+    the outer lines, the nearest two): a line on the table is seen at its own column, so a
+    box's centre lies in the area its object is in.  NICOL's scale below two lines."""
+    return _camera_between(cell, lambda line: y >= line.y)
 
-    Between two lines (or beyond the outer ones) y follows those two lines' columns, so a box
-    is placed in the area the recognizer reads for it; a cell with fewer than two lines has
-    NICOL's scale."""
-    lines = sorted(cell.lines, key=lambda line: line.u)
+
+def camera_around_u(cell: Cell, u: float) -> Camera:
+    """The same camera, chosen by the image column u of what it sees."""
+    return _camera_between(cell, lambda line: u <= line.u)
+
+
+def seen_in_cell(box: BoundingBox, cell: Cell) -> Position:
+    """Where the default camera sees a box's centre, with the image columns of the cell's lines,
+    so a box is placed in the area the recognizer reads for it."""
+    return camera_around_u(cell, box.u_centre).seen_at(box)
+
+
+def _camera_between(cell: Cell, not_beyond: Callable[[CellLine], bool]) -> Camera:
+    """The camera through lines i and i + 1: the first pair whose second line the point is
+    `not_beyond` (on it or left of it; the cell's lines run left to right, y falling and u
+    rising), else the last pair."""
+    lines = cell.lines
     if len(lines) < 2:
-        return DEFAULT_CAMERA.seen_at(box)
-    u = box.u_centre
-    i = next((k for k in range(len(lines) - 2) if u <= lines[k + 1].u), len(lines) - 2)
+        return DEFAULT_CAMERA
+    i = next((k for k in range(len(lines) - 2) if not_beyond(lines[k + 1])), len(lines) - 2)
     left, right = lines[i], lines[i + 1]
-    near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
-    return Camera(lines=near).seen_at(box)
+    return Camera(lines=AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u))
 
 
 def bbox_for(position: Position, size: float, camera: Camera = DEFAULT_CAMERA) -> BoundingBox:

@@ -7,7 +7,7 @@ import random
 from collections.abc import Sequence
 from typing import TypeVar
 
-from llmmap.scene.camera import Camera, bbox_for
+from llmmap.scene.camera import bbox_for, camera_around_y
 from llmmap.scene.cells import DEFAULT_CELL, ShippedCell, shipped_cell
 from llmmap.scene.fixed_points import HANDOVER_POSITIONS, hand_origins, handover_points
 from llmmap.scene.model import (
@@ -90,20 +90,8 @@ class CellGeometry(Frozen):
     def lines_y(self) -> tuple[float, ...]:
         return tuple(line.y for line in self.cell.lines)
 
-    def camera_at(self, y: float) -> Camera:
-        """The default camera with the image columns of the two cell lines around y (beyond
-        the outer lines, the nearest two): a line on the table is seen at its own column, so
-        a detector box's centre lies in the area its object is in (NICOL: the default)."""
-        lines = self.cell.lines
-        if len(lines) < 2:
-            return Camera()
-        i = next((k for k in range(len(lines) - 2) if y >= lines[k + 1].y), len(lines) - 2)
-        left, right = lines[i], lines[i + 1]
-        near = AreaLines(left_y=left.y, right_y=right.y, left_u=left.u, right_u=right.u)
-        return Camera(lines=near)
-
     def bbox(self, position: Position, size: float) -> BoundingBox:
-        return bbox_for(position, size, self.camera_at(position.y))
+        return bbox_for(position, size, camera_around_y(self.cell, position.y))
 
     @property
     def shared_areas(self) -> tuple[str, ...]:
