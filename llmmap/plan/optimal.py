@@ -104,7 +104,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
     layers = relaxed_layers(task.actions, task.init)
     depth = layers.depth(task.goal)
     assert depth is not None, "h^2 reaches the goal, so the delete relaxation does"
-    found = landmarks(task, reach)
+    found = landmarks(task, reach, groups)
     bound = max(depth, busiest_hand(task, found))
     actions = max(bound, fewest_actions(found))
     states = _state_bound(task, groups)
