@@ -17,8 +17,12 @@ it is one of those the possible last achievers leave.  A block resting on anothe
 end stays where it was placed, so the placing hand is the one that reaches where the pile
 stands; the pairs of h^2 alone miss that three-fact reason.
 
-Landmarks whose actions all occupy one hand and that share no action need as many actions of
-that hand, each in a step of its own.
+When the possible last achievers share no fact of some predicate but each needs one (the
+block lifted by one hand or by another), one of those facts must be made true first, unless
+one holds at the start: their achievers form a landmark too.
+
+Landmarks that share no action and whose actions all occupy some hand of a team need as many
+actions of the team, and each hand does one per step: a bound on the steps.
 """
 
 from __future__ import annotations
