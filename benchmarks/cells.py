@@ -194,13 +194,23 @@ def psrr(longer: int, shorter: int) -> float:
     return 100.0 * (longer - shorter) / longer
 
 
+def sequential_steps(optimal: Measurement, sequential: Measurement) -> tuple[int, bool]:
+    """Return the fewest steps one action at a time that is known, and whether it is proven:
+    the sequential planner's plan, or the optimal plan's actions in a row when that is
+    shorter (any parallel plan's steps serialise)."""
+    found = [sequential.makespan] if sequential.ok and sequential.makespan is not None else []
+    found += [optimal.actions] if optimal.actions is not None else []
+    proven = bool(sequential.ok and sequential.optimal)
+    return min(found), proven
+
+
 def part_b(run: Runner, seeds: Sequence[int], families: Sequence[str], cells: Sequence[str]):
     lines = [
         "### (b) PSRR: more hands against 2 hands and against sequential",
         "",
-        "| family | cell | hands | solved | makespan mean | sequential mean | PSRR % vs "
-        "sequential | PSRR % vs nicol (2 hands) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| family | cell | hands | solved | makespan mean | sequential mean | sequential proven "
+        "| PSRR % vs sequential | PSRR % vs nicol (2 hands) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for family in families:
         for cell in cells:
@@ -212,20 +222,25 @@ def part_b(run: Runner, seeds: Sequence[int], families: Sequence[str], cells: Se
                 )
                 for s in seeds
             ]
-            both = [(o, q) for o, q, _ in rows if o.ok and q.ok]
-            vs_seq = [psrr(q.makespan, o.makespan) for o, q in both]
+            solved = [(o, sequential_steps(o, q)) for o, q, _ in rows if o.ok]
+            vs_seq = [psrr(steps, o.makespan) for o, (steps, _) in solved]
             vs_two = [psrr(n.makespan, o.makespan) for o, _, n in rows if o.ok and n.ok]
             vs_two_text = "–" if cell == "nicol" else mean(vs_two, 1)
+            proven = sum(p for _, (_, p) in solved)
             lines.append(
-                f"| {family} | {cell} | {rows[0][0].hands} | {len(both)}/{len(rows)} "
-                f"| {mean([o.makespan for o, _ in both])} | {mean([q.makespan for _, q in both])} "
+                f"| {family} | {cell} | {rows[0][0].hands} | {len(solved)}/{len(rows)} "
+                f"| {mean([o.makespan for o, _ in solved])} "
+                f"| {mean([steps for _, (steps, _) in solved])} | {proven}/{len(solved)} "
                 f"| {mean(vs_seq, 1)} | {vs_two_text} |"
             )
     lines += [
         "",
-        "PSRR = (N_other − N) / N_other × 100 %, the mean over the seeds where both planned; "
-        "sequential plans one action per step on the same cell; against nicol, the same "
-        "blocks and piles (same family and seed) laid out on NICOL's table.",
+        "PSRR = (N_other − N) / N_other × 100 %, the mean over the seeds the optimal planner "
+        "solved; sequential is one action per step on the same cell: the sequential planner's "
+        "plan, or the optimal plan's actions one after another when that is shorter.  Where "
+        "its minimum is not proven, that is an upper bound and the PSRR against it may be "
+        "overstated.  Against nicol: the same blocks and piles (same family and seed) laid out "
+        "on NICOL's table, over the seeds both solved.",
     ]
     return "\n".join(lines)
 
