@@ -81,23 +81,32 @@ class _Written:
     attempts: tuple[Attempt, ...] = ()
 
 
+@dataclass(frozen=True)
+class _Settings:
+    """How a run writes and solves its problem: the arguments `plan_task` and `plan_scene`
+    share."""
+
+    llm: str
+    planner: str
+    timeout: float
+    llm_options: LlmOptions | None
+    llm_mode: WriterMode
+    max_repairs: int
+    parallel: ParallelMode
+
+
 def _write_and_solve(
     scene: Scene,
     instruction: str,
     name: str,
-    llm: str,
-    planner: str,
-    timeout: float,
-    llm_options: LlmOptions | None,
-    llm_mode: WriterMode,
-    max_repairs: int,
-    parallel: ParallelMode,
+    settings: _Settings,
     goal: tuple[Atom, ...] | None = None,
 ) -> _Written:
     start = time.perf_counter()
     domain = bimanual_domain()
-    solver = get_planner(planner)
-    rule = ParallelRule.from_scene(scene, parallel)
+    solver = get_planner(settings.planner)
+    rule = ParallelRule.from_scene(scene, settings.parallel)
+    timeout, llm = settings.timeout, settings.llm
     if goal is not None or is_builtin(llm):
         if goal is not None:
             problem, writer = scene_problem(scene, goal, name, GIVEN_GOAL), GIVEN_GOAL
@@ -113,14 +122,14 @@ def _write_and_solve(
             writer_s=written - start,
             planner_s=plan.stats.planner_s,
         )
-    with open_model(llm, llm_options) as model:
+    with open_model(llm, settings.llm_options) as model:
         run = write_with_repairs(
-            LlmProblemWriter(model, llm_mode),
+            LlmProblemWriter(model, settings.llm_mode),
             scene,
             instruction,
             name,
             lambda problem: solver.solve(domain, problem, timeout, rule),
-            max_repairs,
+            settings.max_repairs,
         )
     return _Written(
         problem=run.problem,
@@ -166,18 +175,8 @@ def plan_task(
     scene's coordinates keep the arms apart."""
     start = time.perf_counter()
     check_instruction(task.instruction)
-    written = _write_and_solve(
-        task.scene,
-        task.instruction,
-        problem_name(task),
-        llm,
-        planner,
-        timeout,
-        llm_options,
-        llm_mode,
-        max_repairs,
-        parallel,
-    )
+    settings = _Settings(llm, planner, timeout, llm_options, llm_mode, max_repairs, parallel)
+    written = _write_and_solve(task.scene, task.instruction, problem_name(task), settings)
     return _finish_written(task, written, start, parallel)
 
 
@@ -203,19 +202,8 @@ def plan_scene(
     given = read_goal(scene, goal) if goal is not None else None
     if given is None or instruction.strip():
         instruction = check_instruction(instruction)
-    written = _write_and_solve(
-        scene,
-        instruction,
-        name,
-        llm,
-        planner,
-        timeout,
-        llm_options,
-        llm_mode,
-        max_repairs,
-        parallel,
-        given,
-    )
+    settings = _Settings(llm, planner, timeout, llm_options, llm_mode, max_repairs, parallel)
+    written = _write_and_solve(scene, instruction, name, settings, given)
     task = custom_task(scene, instruction, written.problem.goal)
     return _finish_written(task, written, start, parallel)
 
