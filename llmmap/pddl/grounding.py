@@ -169,9 +169,11 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
                 if row is not None:
                     schema.join(trigger.plan, 0, row, fire)
     # An action that changes nothing (a move from a point to itself) is never needed.
-    kept = (a for a in actions.values() if a.delete or not a.add <= a.pre)
+    # Sorted by name and arguments: the keys, which are unique.
+    ordered = tuple(
+        a for _, a in sorted(actions.items(), key=itemgetter(0)) if a.delete or not a.add <= a.pre
+    )
     hands = tuple(sorted(o for o, t in objects.items() if domain.is_subtype(t, domain.agent_type)))
-    ordered = tuple(sorted(kept, key=lambda a: (a.name, a.args)))
     return GroundTask(ordered, frozenset(problem.init), frozenset(problem.goal), hands)
 
 
@@ -214,6 +216,7 @@ def _tuple_picker(indices: Sequence[int]) -> Callable[[Sequence[str]], tuple[str
 
 
 _Table = dict[object, list[tuple[str, ...]]]
+_Atoms = tuple[tuple[str, Callable[[Sequence[str]], tuple[str, ...]]], ...]
 
 
 class _FactIndex:
@@ -320,9 +323,12 @@ class _CompiledSchema:
     allowed: tuple[frozenset[str], ...]  # per slot, the objects it admits
     free: tuple[tuple[int, tuple[str, ...]], ...]  # parameters in no precondition, and objects
     pre: tuple[_Template, ...]
-    add: tuple[_Template, ...]
-    delete: tuple[_Template, ...]
-    hand_params: tuple[int, ...]
+    # Per atom of the precondition, add and delete effects, its predicate and the picker of
+    # its arguments from a full row: what instantiating reads for every action.
+    pre_atoms: _Atoms
+    add_atoms: _Atoms
+    delete_atoms: _Atoms
+    hand_args: Callable[[Sequence[str]], tuple[str, ...]]  # the hand parameters' values
     hand_constants: frozenset[str]
 
     @classmethod
@@ -336,6 +342,9 @@ class _CompiledSchema:
 
         def compile_atoms(atoms: tuple[Atom, ...]) -> tuple[_Template, ...]:
             return tuple(_Template.of(a.predicate, tuple(slot[t] for t in a.args)) for a in atoms)
+
+        def parts(templates: tuple[_Template, ...]) -> _Atoms:
+            return tuple((t.predicate, t.args) for t in templates)
 
         allowed = tuple(
             frozenset(o for o, t in objects.items() if domain.is_subtype(t, p.type))
@@ -353,9 +362,10 @@ class _CompiledSchema:
                 (i, tuple(sorted(allowed[i]))) for i in range(len(allowed)) if i not in in_pre
             ),
             pre=pre,
-            add=compile_atoms(schema.add),
-            delete=compile_atoms(schema.delete),
-            hand_params=tuple(slot[p] for p in hands.params),
+            pre_atoms=parts(pre),
+            add_atoms=parts(compile_atoms(schema.add)),
+            delete_atoms=parts(compile_atoms(schema.delete)),
+            hand_args=_tuple_picker([slot[p] for p in hands.params]),
             hand_constants=hands.constants,
         )
 
@@ -414,24 +424,28 @@ class _CompiledSchema:
 
     def instantiate(self, row: Sequence[str], intern: _Intern) -> GroundAction:
         """Return the action of a full row: the parameters' values, then the constants."""
-        pre = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.pre])
-        add = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.add])
-        delete = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.delete]) - add
-        hands = _hands_in_order([row[i] for i in self.hand_params], self.hand_constants)
+        # The pool takes a plain (predicate, arguments) tuple, equal to the Atom it returns.
+        pre = frozenset([intern((p, args(row))) for p, args in self.pre_atoms])
+        add = frozenset([intern((p, args(row))) for p, args in self.add_atoms])
+        delete = frozenset([intern((p, args(row))) for p, args in self.delete_atoms]) - add
+        hands = self.hand_args(row)
+        if self.hand_constants or len(hands) > 1:
+            hands = _hands_in_order(hands, self.hand_constants)
         return GroundAction(self.name, tuple(row[: self.arity]), hands, pre, add, delete)
 
 
-# Returns the one atom kept for all that are equal to the one given.
-_Intern = Callable[[Atom], Atom]
+# Returns the one atom kept for all that are equal to the (predicate, arguments) given.
+_Intern = Callable[[tuple[str, tuple[str, ...]]], Atom]
 
 
-class _Pool(dict[Atom, Atom]):
+class _Pool(dict[tuple[str, tuple[str, ...]], Atom]):
     """One object per fact: the planner looks facts up in dictionaries many times over, and a
-    key that is the very object stored compares equal at once.  Looking an atom up keeps it
-    if no equal one is kept yet."""
+    key that is the very object stored compares equal at once.  Looking a (predicate,
+    arguments) pair up keeps it as an Atom if no equal one is kept yet; a pair and its Atom
+    are equal and hash alike."""
 
-    def __missing__(self, atom: Atom) -> Atom:
-        self[atom] = atom
+    def __missing__(self, key: tuple[str, tuple[str, ...]]) -> Atom:
+        atom = self[key] = _atom(key)
         return atom
 
 
