@@ -63,6 +63,14 @@ class GroundTask:
             out.update(a.pre, a.add, a.delete)
         return frozenset(out)
 
+    @cached_property
+    def fluents(self) -> frozenset[Atom]:
+        """The facts some action adds or deletes; cached, as the planners ask for it often."""
+        out: set[Atom] = set()
+        for a in self.actions:
+            out.update(a.add, a.delete)
+        return frozenset(out)
+
 
 def instantiate(
     domain: Domain, objects: Mapping[str, str], schema: ActionSchema, args: tuple[str, ...]

@@ -40,14 +40,11 @@ class PairReach:
         return reduce(and_, map(self.partners.__getitem__, ids), -1) & mask == mask
 
     def mask(self, atoms: Iterable[Atom]) -> int:
-        return _mask(self.index[a] for a in atoms)
+        return _mask(map(self.index.__getitem__, atoms))
 
     def alongside(self, atoms: Iterable[Atom]) -> int:
         """Return the mask of facts that may hold together with all the atoms."""
-        out = -1
-        for a in atoms:
-            out &= self.partners[self.index[a]]
-        return out
+        return reduce(and_, map(self.partners.__getitem__, map(self.index.__getitem__, atoms)), -1)
 
     def mutex_pairs(self, among: Iterable[Atom]) -> Iterator[tuple[Atom, Atom]]:
         """Yield each unreached pair of reached facts among the given ones, once."""

@@ -142,13 +142,13 @@ def _mutexes(
     return tuple(sorted(pairs))
 
 
-def _fluents(task: GroundTask) -> set[Atom]:
-    return {f for a in task.actions for f in (*a.add, *a.delete)}
+def _fluents(task: GroundTask) -> frozenset[Atom]:
+    return task.fluents
 
 
 def _state_bound(task: GroundTask, groups: Sequence[FactGroup]) -> int:
     """Return an upper bound on the reachable states: a shortest plan never repeats a state."""
-    left = _fluents(task)
+    left = set(_fluents(task))
     bound = 1
     for g in sorted(groups, key=lambda g: -len(g.facts)):
         mine = g.facts & left
@@ -167,6 +167,12 @@ def _clashes(task: GroundTask, reach: PairReach) -> Iterator[tuple[Atom, list[in
     the executor's interference rule is excluded anyway.  An action without a hand counts as a
     hand of its own."""
     hands = [a.hands or (f"#{i}",) for i, a in enumerate(task.actions)]
+    # The hands each action occupies as bits, one of its own for an action without a hand.
+    bit: dict[str, int] = {}
+    for h in hands:
+        for name in h:
+            bit.setdefault(name, 1 << len(bit))
+    busy = [sum(map(bit.__getitem__, h)) for h in hands]
     pre = [reach.mask(a.pre) for a in task.actions]
     beside = [reach.alongside(a.pre) for a in task.actions]
     deleters: dict[Atom, dict[tuple[str, ...], list[int]]] = defaultdict(lambda: defaultdict(list))
@@ -179,17 +185,14 @@ def _clashes(task: GroundTask, reach: PairReach) -> Iterator[tuple[Atom, list[in
             if f in deleters:
                 users[f].append(i)
     for f, by_hands in deleters.items():
-        for occupied, ds in by_hands.items():
+        for ds in by_hands.values():
             # One mask for the whole class: it may let through a user no deleter meets, which
             # only adds a redundant rule.
             alongside = 0
             for i in ds:
                 alongside |= beside[i]
-            meet = [
-                u
-                for u in users[f]
-                if not set(hands[u]) & set(occupied) and pre[u] & alongside == pre[u]
-            ]
+            mine = busy[ds[0]]
+            meet = [u for u in users[f] if not busy[u] & mine and pre[u] & alongside == pre[u]]
             if meet:
                 yield f, ds, meet
 
@@ -217,10 +220,11 @@ def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
     # Static facts hold throughout: they tell no action apart, even where a group has them.
     group_of: dict[Atom, int] = {}
     for g, group in enumerate(prepared.groups):
-        for f in sorted(group.facts & fluents):
+        for f in group.facts & fluents:
             group_of.setdefault(f, g)
     # Per action, its facts of fact groups: what may tell the members of a class apart.
-    grouped = [frozenset(f for f in a.pre if f in group_of) for a in task.actions]
+    in_groups = frozenset(group_of)
+    grouped = [a.pre & in_groups for a in task.actions]
     candidates: dict[tuple, list[int]] = defaultdict(list)
     for i, a in enumerate(task.actions):
         # Per group the role of the action's fact in it: consumed, or only tested.
