@@ -25,6 +25,8 @@ class PairReach:
     facts: tuple[Atom, ...]
     index: dict[Atom, int]
     partners: tuple[int, ...]
+    # The task's actions (by number) whose precondition is consistent: those that may fire.
+    applicable: tuple[int, ...] = ()
 
     def reached(self, fact: Atom) -> bool:
         i = self.index.get(fact)
@@ -82,7 +84,9 @@ def pair_reach(task: GroundTask) -> PairReach:
     changed = True
     while changed:
         changed = False
-        for pre_mask, pre, add, add_mask, del_mask in ops:
+        # The last round, which changes nothing, sees which actions the fixpoint allows.
+        applicable = []
+        for k, (pre_mask, pre, add, add_mask, del_mask) in enumerate(ops):
             if reached & pre_mask != pre_mask:
                 continue
             alongside = reached
@@ -90,6 +94,7 @@ def pair_reach(task: GroundTask) -> PairReach:
                 alongside &= partners[r]
             if alongside & pre_mask != pre_mask:
                 continue
+            applicable.append(k)
             together = (alongside & ~del_mask) | add_mask
             for p in add:
                 new = together & ~partners[p]
@@ -102,4 +107,4 @@ def pair_reach(task: GroundTask) -> PairReach:
                     low = new & -new
                     partners[low.bit_length() - 1] |= 1 << p
                     new ^= low
-    return PairReach(facts, index, tuple(partners))
+    return PairReach(facts, index, tuple(partners), tuple(applicable))

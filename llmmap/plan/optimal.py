@@ -96,7 +96,9 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         )
     # An action that changes nothing never helps; one whose precondition is mutex never fires.
     kept = tuple(
-        a for a in task.actions if (a.delete or not a.add <= a.pre) and reach.consistent(a.pre)
+        a
+        for a in map(task.actions.__getitem__, reach.applicable)
+        if a.delete or not a.add <= a.pre
     )
     task = GroundTask(kept, task.init, task.goal, task.hands)
     fluents = _fluents(task)

@@ -71,3 +71,13 @@ def test_h2_knows_one_hand_holds_one_block():
     assert reach.reached(Atom("lifting", ("b1", "left")))
     assert not reach.consistent([Atom("lifting", ("b1", "left")), Atom("lifting", ("b2", "left"))])
     assert reach.consistent([Atom("lifting", ("b1", "left")), Atom("lifting", ("b2", "right"))])
+
+
+@pytest.mark.parametrize("path", PROBLEMS, ids=lambda p: p.stem)
+def test_h2_lists_the_actions_whose_precondition_is_consistent(path):
+    domain, _, task = _task(path)
+    task, _ = prune(domain, task)
+    reach = pair_reach(task)
+    expected = tuple(i for i, a in enumerate(task.actions) if reach.consistent(a.pre))
+    assert reach.applicable == expected
+    assert len(expected) < len(task.actions)  # some actions h^2 rules out, on these fixtures
