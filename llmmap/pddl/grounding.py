@@ -6,7 +6,7 @@ import gc
 from collections import defaultdict, deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence, Set
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache, partial
 from itertools import product
 from operator import itemgetter
@@ -338,6 +338,13 @@ class _CompiledSchema:
     delete_atoms: _Atoms
     hand_args: Callable[[Sequence[str]], tuple[str, ...]]  # the hand parameters' values
     hand_constants: frozenset[str]
+    # The values of the slots that the add effects, and the delete effects less the adds,
+    # depend on: many actions share them (a move's from-point changes neither), so each set
+    # is made once per grounding and shared.
+    add_key: _Picker
+    delete_key: _Picker
+    add_sets: dict[object, frozenset[Atom]] = field(default_factory=dict, compare=False)
+    delete_sets: dict[object, frozenset[Atom]] = field(default_factory=dict, compare=False)
 
     @classmethod
     def of(
@@ -359,8 +366,13 @@ class _CompiledSchema:
             for p in schema.params
         )
         pre = compile_atoms(schema.precondition)
+        add = compile_atoms(schema.add)
+        delete = compile_atoms(schema.delete)
         in_pre = {s for t in pre for s in t.slots}
         hands = _HandSlots.of(domain, objects, schema)
+
+        def key(templates: tuple[_Template, ...]) -> _Picker:
+            return _picker(sorted({s for t in templates for s in t.slots}))
         return cls(
             name=schema.name,
             arity=len(schema.params),
@@ -371,10 +383,12 @@ class _CompiledSchema:
             ),
             pre=pre,
             pre_atoms=parts(pre),
-            add_atoms=parts(compile_atoms(schema.add)),
-            delete_atoms=parts(compile_atoms(schema.delete)),
+            add_atoms=parts(add),
+            delete_atoms=parts(delete),
             hand_args=_tuple_picker([slot[p] for p in hands.params]),
             hand_constants=hands.constants,
+            add_key=key(add),
+            delete_key=key(add + delete),
         )
 
     def triggers(self, index: _FactIndex) -> list[_Trigger]:
@@ -434,8 +448,15 @@ class _CompiledSchema:
         """Return the action of a full row: the parameters' values, then the constants."""
         # The pool takes a plain (predicate, arguments) tuple, equal to the Atom it returns.
         pre = frozenset([intern((p, args(row))) for p, args in self.pre_atoms])
-        add = frozenset([intern((p, args(row))) for p, args in self.add_atoms])
-        delete = frozenset([intern((p, args(row))) for p, args in self.delete_atoms]) - add
+        key = self.add_key(row)
+        add = self.add_sets.get(key)
+        if add is None:
+            add = self.add_sets[key] = frozenset([intern((p, a(row))) for p, a in self.add_atoms])
+        key = self.delete_key(row)
+        delete = self.delete_sets.get(key)
+        if delete is None:
+            deleted = frozenset([intern((p, a(row))) for p, a in self.delete_atoms])
+            delete = self.delete_sets[key] = deleted - add
         hands = self.hand_args(row)
         if self.hand_constants or len(hands) > 1:
             hands = _hands_in_order(hands, self.hand_constants)
