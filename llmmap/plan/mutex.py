@@ -77,7 +77,18 @@ def pair_reach(task: GroundTask) -> PairReach:
         # The atoms of a set have distinct bits, so their sum is their union.
         return sum(map(bit.__getitem__, atoms))
 
-    ops = [(mask(a.pre), ids(a.pre), ids(a.add), mask(a.add), mask(a.delete)) for a in task.actions]
+    # Actions share their effect sets (grounding makes each once): number each set once.
+    adds: dict[frozenset[Atom], tuple[list[int], int]] = {}
+    deletes: dict[frozenset[Atom], int] = {}
+    ops = []
+    for a in task.actions:
+        add = adds.get(a.add)
+        if add is None:
+            add = adds[a.add] = (ids(a.add), mask(a.add))
+        deleted = deletes.get(a.delete)
+        if deleted is None:
+            deleted = deletes[a.delete] = mask(a.delete)
+        ops.append((mask(a.pre), ids(a.pre), add[0], add[1], deleted))
     init = _mask(index[f] for f in task.init)
     partners = [init if init >> i & 1 else 0 for i in range(len(facts))]
     reached = init
