@@ -8,9 +8,9 @@ serialise in any order.  Fact sets are bitmasks, which keeps the fixpoint fast i
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Set
 from dataclasses import dataclass
-from functools import reduce
+from functools import cached_property, reduce
 from operator import and_, or_
 
 from llmmap.pddl.grounding import GroundTask
@@ -41,12 +41,22 @@ class PairReach:
         # Every fact's partners hold the mask when all their intersection does.
         return reduce(and_, map(self.partners.__getitem__, ids), -1) & mask == mask
 
-    def mask(self, atoms: Iterable[Atom]) -> int:
-        return _mask(map(self.index.__getitem__, atoms))
+    def mask(self, atoms: Set[Atom]) -> int:
+        # The atoms of a set have distinct bits, so their sum is their union: in C, and
+        # several times faster than or-ing shifted ones.
+        return sum(map(self._bit.__getitem__, atoms))
 
     def alongside(self, atoms: Iterable[Atom]) -> int:
         """Return the mask of facts that may hold together with all the atoms."""
-        return reduce(and_, map(self.partners.__getitem__, map(self.index.__getitem__, atoms)), -1)
+        return reduce(and_, map(self._partners_of.__getitem__, atoms), -1)
+
+    @cached_property
+    def _bit(self) -> dict[Atom, int]:
+        return {f: 1 << i for i, f in enumerate(self.facts)}
+
+    @cached_property
+    def _partners_of(self) -> dict[Atom, int]:
+        return dict(zip(self.facts, self.partners, strict=True))
 
     def mutex_pairs(self, among: Iterable[Atom]) -> Iterator[tuple[Atom, Atom]]:
         """Yield each unreached pair of reached facts among the given ones, once."""
