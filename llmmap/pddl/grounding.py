@@ -145,7 +145,8 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
     Semi-naive: each newly reached fact is joined, in every precondition it can match, with
     the facts reached before it, so no binding is searched for twice."""
     objects = problem.all_objects(domain)
-    schemas = [_CompiledSchema.of(domain, objects, s) for s in domain.actions.values()]
+    of_type: dict[str, frozenset[str]] = {}
+    schemas = [_CompiledSchema.of(domain, objects, s, of_type) for s in domain.actions.values()]
     index = _FactIndex()
     triggers: dict[str, list[tuple[_CompiledSchema, _Trigger]]] = defaultdict(list)
     for schema in schemas:
@@ -348,8 +349,14 @@ class _CompiledSchema:
 
     @classmethod
     def of(
-        cls, domain: Domain, objects: Mapping[str, str], schema: ActionSchema
+        cls,
+        domain: Domain,
+        objects: Mapping[str, str],
+        schema: ActionSchema,
+        of_type: dict[str, frozenset[str]],
     ) -> _CompiledSchema:
+        """Compile the schema; `of_type` holds the objects of each type, filled as needed
+        and shared by the schemas of one grounding."""
         atoms = (*schema.precondition, *schema.add, *schema.delete)
         constants = tuple(dict.fromkeys(t for a in atoms for t in a.args if not t.startswith("?")))
         slot = {p.name: i for i, p in enumerate(schema.params)}
@@ -361,10 +368,12 @@ class _CompiledSchema:
         def parts(templates: tuple[_Template, ...]) -> _Atoms:
             return tuple((t.predicate, t.args) for t in templates)
 
-        allowed = tuple(
-            frozenset(o for o, t in objects.items() if domain.is_subtype(t, p.type))
-            for p in schema.params
-        )
+        for p in schema.params:
+            if p.type not in of_type:
+                of_type[p.type] = frozenset(
+                    o for o, t in objects.items() if domain.is_subtype(t, p.type)
+                )
+        allowed = tuple(of_type[p.type] for p in schema.params)
         pre = compile_atoms(schema.precondition)
         add = compile_atoms(schema.add)
         delete = compile_atoms(schema.delete)

@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import permutations
 
 from llmmap.pddl.grounding import GroundAction, GroundTask
@@ -37,10 +38,19 @@ class Invariant:
 
     def key(self, atom: Atom) -> tuple[str, ...] | None:
         """Return the parameters of the group the atom belongs to, or None if it is in none."""
-        order = self.order(atom.predicate)
-        if order is None or len(order) != len(atom.args):
+        found = self._positions.get(atom.predicate)
+        if found is None or found[0] != len(atom.args):
             return None
-        return tuple(atom.args[order.index(j)] for j in range(self.arity))
+        return tuple(map(atom.args.__getitem__, found[1]))
+
+    @cached_property
+    def _positions(self) -> dict[str, tuple[int, tuple[int, ...]]]:
+        """Per predicate, the arity of its atoms and the argument positions of the group's
+        parameters: key() runs for every fact and atom many times over."""
+        out: dict[str, tuple[int, tuple[int, ...]]] = {}
+        for p, o in self.parts:
+            out.setdefault(p, (len(o), tuple(o.index(j) for j in range(self.arity))))
+        return out
 
 
 @dataclass(frozen=True)
