@@ -42,11 +42,17 @@ def relaxed_layers(actions: Sequence[GroundAction], init: Iterable[Atom]) -> Lay
     for f in fact_layer:
         ready += _release(f, needed_by, waiting)
     t = 0
+    # Actions share their add sets (grounding makes each once): one seen before adds nothing.
+    seen: set[frozenset[Atom]] = set()
     while ready:
         new: list[Atom] = []
         for i in ready:
             action_layer[i] = t
-            for f in actions[i].add:
+            add = actions[i].add
+            if add in seen:
+                continue
+            seen.add(add)
+            for f in add:
                 if f not in fact_layer:
                     fact_layer[f] = t + 1
                     new.append(f)
