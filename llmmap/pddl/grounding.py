@@ -17,7 +17,7 @@ from llmmap.pddl.model import AGENT_TYPE, ActionSchema, Atom, Domain, Problem
 __all__ = ["AGENT_TYPE", "GroundAction", "GroundTask", "apply_step", "ground", "instantiate"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class GroundAction:
     """An operator: which hands it occupies, what it needs, adds and deletes."""
 
