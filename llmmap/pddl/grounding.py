@@ -6,7 +6,7 @@ import gc
 from collections import defaultdict, deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence, Set
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache, partial
 from itertools import product
 from operator import itemgetter
@@ -17,7 +17,7 @@ from llmmap.pddl.model import AGENT_TYPE, ActionSchema, Atom, Domain, Problem
 __all__ = ["AGENT_TYPE", "GroundAction", "GroundTask", "apply_step", "ground", "instantiate"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class GroundAction:
     """An operator: which hands it occupies, what it needs, adds and deletes."""
 
@@ -61,6 +61,14 @@ class GroundTask:
         out.update(self.goal)
         for a in self.actions:
             out.update(a.pre, a.add, a.delete)
+        return frozenset(out)
+
+    @cached_property
+    def fluents(self) -> frozenset[Atom]:
+        """The facts some action adds or deletes; cached, as the planners ask for it often."""
+        out: set[Atom] = set()
+        for a in self.actions:
+            out.update(a.add, a.delete)
         return frozenset(out)
 
 
@@ -137,7 +145,8 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
     Semi-naive: each newly reached fact is joined, in every precondition it can match, with
     the facts reached before it, so no binding is searched for twice."""
     objects = problem.all_objects(domain)
-    schemas = [_CompiledSchema.of(domain, objects, s) for s in domain.actions.values()]
+    of_type: dict[str, frozenset[str]] = {}
+    schemas = [_CompiledSchema.of(domain, objects, s, of_type) for s in domain.actions.values()]
     index = _FactIndex()
     triggers: dict[str, list[tuple[_CompiledSchema, _Trigger]]] = defaultdict(list)
     for schema in schemas:
@@ -169,9 +178,11 @@ def ground(domain: Domain, problem: Problem) -> GroundTask:
                 if row is not None:
                     schema.join(trigger.plan, 0, row, fire)
     # An action that changes nothing (a move from a point to itself) is never needed.
-    kept = (a for a in actions.values() if a.delete or not a.add <= a.pre)
+    # Sorted by name and arguments: the keys, which are unique.
+    ordered = tuple(
+        a for _, a in sorted(actions.items(), key=itemgetter(0)) if a.delete or not a.add <= a.pre
+    )
     hands = tuple(sorted(o for o, t in objects.items() if domain.is_subtype(t, domain.agent_type)))
-    ordered = tuple(sorted(kept, key=lambda a: (a.name, a.args)))
     return GroundTask(ordered, frozenset(problem.init), frozenset(problem.goal), hands)
 
 
@@ -214,6 +225,7 @@ def _tuple_picker(indices: Sequence[int]) -> Callable[[Sequence[str]], tuple[str
 
 
 _Table = dict[object, list[tuple[str, ...]]]
+_Atoms = tuple[tuple[str, Callable[[Sequence[str]], tuple[str, ...]]], ...]
 
 
 class _FactIndex:
@@ -320,15 +332,31 @@ class _CompiledSchema:
     allowed: tuple[frozenset[str], ...]  # per slot, the objects it admits
     free: tuple[tuple[int, tuple[str, ...]], ...]  # parameters in no precondition, and objects
     pre: tuple[_Template, ...]
-    add: tuple[_Template, ...]
-    delete: tuple[_Template, ...]
-    hand_params: tuple[int, ...]
+    # Per atom of the precondition, add and delete effects, its predicate and the picker of
+    # its arguments from a full row: what instantiating reads for every action.
+    pre_atoms: _Atoms
+    add_atoms: _Atoms
+    delete_atoms: _Atoms
+    hand_args: Callable[[Sequence[str]], tuple[str, ...]]  # the hand parameters' values
     hand_constants: frozenset[str]
+    # The values of the slots that the add effects, and the delete effects less the adds,
+    # depend on: many actions share them (a move's from-point changes neither), so each set
+    # is made once per grounding and shared.
+    add_key: _Picker
+    delete_key: _Picker
+    add_sets: dict[object, frozenset[Atom]] = field(default_factory=dict, compare=False)
+    delete_sets: dict[object, frozenset[Atom]] = field(default_factory=dict, compare=False)
 
     @classmethod
     def of(
-        cls, domain: Domain, objects: Mapping[str, str], schema: ActionSchema
+        cls,
+        domain: Domain,
+        objects: Mapping[str, str],
+        schema: ActionSchema,
+        of_type: dict[str, frozenset[str]],
     ) -> _CompiledSchema:
+        """Compile the schema; `of_type` holds the objects of each type, filled as needed
+        and shared by the schemas of one grounding."""
         atoms = (*schema.precondition, *schema.add, *schema.delete)
         constants = tuple(dict.fromkeys(t for a in atoms for t in a.args if not t.startswith("?")))
         slot = {p.name: i for i, p in enumerate(schema.params)}
@@ -337,13 +365,23 @@ class _CompiledSchema:
         def compile_atoms(atoms: tuple[Atom, ...]) -> tuple[_Template, ...]:
             return tuple(_Template.of(a.predicate, tuple(slot[t] for t in a.args)) for a in atoms)
 
-        allowed = tuple(
-            frozenset(o for o, t in objects.items() if domain.is_subtype(t, p.type))
-            for p in schema.params
-        )
+        def parts(templates: tuple[_Template, ...]) -> _Atoms:
+            return tuple((t.predicate, t.args) for t in templates)
+
+        for p in schema.params:
+            if p.type not in of_type:
+                of_type[p.type] = frozenset(
+                    o for o, t in objects.items() if domain.is_subtype(t, p.type)
+                )
+        allowed = tuple(of_type[p.type] for p in schema.params)
         pre = compile_atoms(schema.precondition)
+        add = compile_atoms(schema.add)
+        delete = compile_atoms(schema.delete)
         in_pre = {s for t in pre for s in t.slots}
         hands = _HandSlots.of(domain, objects, schema)
+
+        def key(templates: tuple[_Template, ...]) -> _Picker:
+            return _picker(sorted({s for t in templates for s in t.slots}))
         return cls(
             name=schema.name,
             arity=len(schema.params),
@@ -353,10 +391,13 @@ class _CompiledSchema:
                 (i, tuple(sorted(allowed[i]))) for i in range(len(allowed)) if i not in in_pre
             ),
             pre=pre,
-            add=compile_atoms(schema.add),
-            delete=compile_atoms(schema.delete),
-            hand_params=tuple(slot[p] for p in hands.params),
+            pre_atoms=parts(pre),
+            add_atoms=parts(add),
+            delete_atoms=parts(delete),
+            hand_args=_tuple_picker([slot[p] for p in hands.params]),
             hand_constants=hands.constants,
+            add_key=key(add),
+            delete_key=key(add + delete),
         )
 
     def triggers(self, index: _FactIndex) -> list[_Trigger]:
@@ -414,24 +455,35 @@ class _CompiledSchema:
 
     def instantiate(self, row: Sequence[str], intern: _Intern) -> GroundAction:
         """Return the action of a full row: the parameters' values, then the constants."""
-        pre = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.pre])
-        add = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.add])
-        delete = frozenset([intern(_atom((t.predicate, t.args(row)))) for t in self.delete]) - add
-        hands = _hands_in_order([row[i] for i in self.hand_params], self.hand_constants)
+        # The pool takes a plain (predicate, arguments) tuple, equal to the Atom it returns.
+        pre = frozenset([intern((p, args(row))) for p, args in self.pre_atoms])
+        key = self.add_key(row)
+        add = self.add_sets.get(key)
+        if add is None:
+            add = self.add_sets[key] = frozenset([intern((p, a(row))) for p, a in self.add_atoms])
+        key = self.delete_key(row)
+        delete = self.delete_sets.get(key)
+        if delete is None:
+            deleted = frozenset([intern((p, a(row))) for p, a in self.delete_atoms])
+            delete = self.delete_sets[key] = deleted - add
+        hands = self.hand_args(row)
+        if self.hand_constants or len(hands) > 1:
+            hands = _hands_in_order(hands, self.hand_constants)
         return GroundAction(self.name, tuple(row[: self.arity]), hands, pre, add, delete)
 
 
-# Returns the one atom kept for all that are equal to the one given.
-_Intern = Callable[[Atom], Atom]
+# Returns the one atom kept for all that are equal to the (predicate, arguments) given.
+_Intern = Callable[[tuple[str, tuple[str, ...]]], Atom]
 
 
-class _Pool(dict[Atom, Atom]):
+class _Pool(dict[tuple[str, tuple[str, ...]], Atom]):
     """One object per fact: the planner looks facts up in dictionaries many times over, and a
-    key that is the very object stored compares equal at once.  Looking an atom up keeps it
-    if no equal one is kept yet."""
+    key that is the very object stored compares equal at once.  Looking a (predicate,
+    arguments) pair up keeps it as an Atom if no equal one is kept yet; a pair and its Atom
+    are equal and hash alike."""
 
-    def __missing__(self, atom: Atom) -> Atom:
-        self[atom] = atom
+    def __missing__(self, key: tuple[str, tuple[str, ...]]) -> Atom:
+        atom = self[key] = _atom(key)
         return atom
 
 

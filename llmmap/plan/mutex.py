@@ -8,9 +8,9 @@ serialise in any order.  Fact sets are bitmasks, which keeps the fixpoint fast i
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Set
 from dataclasses import dataclass
-from functools import reduce
+from functools import cached_property, reduce
 from operator import and_, or_
 
 from llmmap.pddl.grounding import GroundTask
@@ -25,6 +25,8 @@ class PairReach:
     facts: tuple[Atom, ...]
     index: dict[Atom, int]
     partners: tuple[int, ...]
+    # The task's actions (by number) whose precondition is consistent: those that may fire.
+    applicable: tuple[int, ...] = ()
 
     def reached(self, fact: Atom) -> bool:
         i = self.index.get(fact)
@@ -39,15 +41,22 @@ class PairReach:
         # Every fact's partners hold the mask when all their intersection does.
         return reduce(and_, map(self.partners.__getitem__, ids), -1) & mask == mask
 
-    def mask(self, atoms: Iterable[Atom]) -> int:
-        return _mask(self.index[a] for a in atoms)
+    def mask(self, atoms: Set[Atom]) -> int:
+        # The atoms of a set have distinct bits, so their sum is their union: in C, and
+        # several times faster than or-ing shifted ones.
+        return sum(map(self._bit.__getitem__, atoms))
 
     def alongside(self, atoms: Iterable[Atom]) -> int:
         """Return the mask of facts that may hold together with all the atoms."""
-        out = -1
-        for a in atoms:
-            out &= self.partners[self.index[a]]
-        return out
+        return reduce(and_, map(self._partners_of.__getitem__, atoms), -1)
+
+    @cached_property
+    def _bit(self) -> dict[Atom, int]:
+        return {f: 1 << i for i, f in enumerate(self.facts)}
+
+    @cached_property
+    def _partners_of(self) -> dict[Atom, int]:
+        return dict(zip(self.facts, self.partners, strict=True))
 
     def mutex_pairs(self, among: Iterable[Atom]) -> Iterator[tuple[Atom, Atom]]:
         """Yield each unreached pair of reached facts among the given ones, once."""
@@ -78,14 +87,27 @@ def pair_reach(task: GroundTask) -> PairReach:
         # The atoms of a set have distinct bits, so their sum is their union.
         return sum(map(bit.__getitem__, atoms))
 
-    ops = [(mask(a.pre), ids(a.pre), ids(a.add), mask(a.add), mask(a.delete)) for a in task.actions]
+    # Actions share their effect sets (grounding makes each once): number each set once.
+    adds: dict[frozenset[Atom], tuple[list[int], int]] = {}
+    deletes: dict[frozenset[Atom], int] = {}
+    ops = []
+    for a in task.actions:
+        add = adds.get(a.add)
+        if add is None:
+            add = adds[a.add] = (ids(a.add), mask(a.add))
+        deleted = deletes.get(a.delete)
+        if deleted is None:
+            deleted = deletes[a.delete] = mask(a.delete)
+        ops.append((mask(a.pre), ids(a.pre), add[0], add[1], deleted))
     init = _mask(index[f] for f in task.init)
     partners = [init if init >> i & 1 else 0 for i in range(len(facts))]
     reached = init
     changed = True
     while changed:
         changed = False
-        for pre_mask, pre, add, add_mask, del_mask in ops:
+        # The last round, which changes nothing, sees which actions the fixpoint allows.
+        applicable = []
+        for k, (pre_mask, pre, add, add_mask, del_mask) in enumerate(ops):
             if reached & pre_mask != pre_mask:
                 continue
             alongside = reached
@@ -93,6 +115,7 @@ def pair_reach(task: GroundTask) -> PairReach:
                 alongside &= partners[r]
             if alongside & pre_mask != pre_mask:
                 continue
+            applicable.append(k)
             together = (alongside & ~del_mask) | add_mask
             for p in add:
                 new = together & ~partners[p]
@@ -105,4 +128,4 @@ def pair_reach(task: GroundTask) -> PairReach:
                     low = new & -new
                     partners[low.bit_length() - 1] |= 1 << p
                     new ^= low
-    return PairReach(facts, index, tuple(partners))
+    return PairReach(facts, index, tuple(partners), tuple(applicable))
