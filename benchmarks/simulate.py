@@ -4,6 +4,7 @@
     python benchmarks/simulate.py --families stackblock-5 --seeds 5 --planner optimal
     python benchmarks/simulate.py --parallel free                  # where plan_task has it
     python benchmarks/simulate.py --parallel safe --clearance 0.2  # another arms-cross clearance
+    python benchmarks/simulate.py --parallel safe --plans plans/   # the same plans next time
 
 Each instance is planned with the built-in writer and the chosen planner, checked by the
 symbolic executor, then simulated without pictures.  Prints Markdown (symbolic and
@@ -27,6 +28,7 @@ from pydantic import BaseModel
 
 from llmmap.errors import LlmmapError
 from llmmap.pipeline import plan_task
+from llmmap.plan.model import ParallelPlan
 from llmmap.simulate import simulator
 from llmmap.tasks.registry import PAPER_FAMILIES, generate
 
@@ -79,11 +81,37 @@ def _plan_with_clearance(clearance: float) -> None:
     ParallelRule.from_scene = classmethod(from_scene)
 
 
-def run_one(family: str, seed: int, planner: str, parallel: str | None) -> Run:
+class SavedPlan(BaseModel):
+    """A plan as the benchmark planned it, with the executor's verdict: the planner may
+    return another optimal plan each time, so a change of the simulator is best compared on
+    the same plans (`--plans DIR`)."""
+
+    plan: ParallelPlan
+    symbolic_success: bool
+
+
+def planned(task, planner: str, parallel: str | None, plans: Path | None) -> SavedPlan:
+    """The task's plan: read from `plans` when it holds one, else planned (and saved there)."""
+    path = None
+    if plans is not None:
+        path = plans / f"{task.family}-{task.seed}-{planner}-{parallel or 'default'}.json"
+        if path.is_file():
+            return SavedPlan.model_validate_json(path.read_text())
+    run = plan_task(task, planner=planner, **_plan_kwargs(parallel))
+    saved = SavedPlan(plan=run.plan, symbolic_success=run.report.success)
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(saved.model_dump_json(indent=1))
+    return saved
+
+
+def run_one(
+    family: str, seed: int, planner: str, parallel: str | None, plans: Path | None = None
+) -> Run:
     task = generate(family, seed)
     base = Run(family=family, seed=seed, planner=planner, parallel=parallel)
     try:
-        run = plan_task(task, planner=planner, **_plan_kwargs(parallel))
+        run = planned(task, planner, parallel, plans)
     except LlmmapError as e:
         return base.model_copy(update={"first_failure": f"planning: {e}"})
     start_wall, start_cpu = time.perf_counter(), _cpu()
@@ -95,7 +123,7 @@ def run_one(family: str, seed: int, planner: str, parallel: str | None) -> Run:
     return base.model_copy(
         update={
             "makespan": run.plan.makespan,
-            "symbolic_success": run.report.success,
+            "symbolic_success": run.symbolic_success,
             "sim_success": report.success,
             "goal_reached": report.goal_reached,
             "arm_arm_contacts": report.arm_arm_contacts,
@@ -156,6 +184,13 @@ def main() -> int:
         help="plan `safe` with this arms-cross clearance (m) instead of llmmap's constant, "
         "to measure which clearance the simulator needs",
     )
+    parser.add_argument(
+        "--plans",
+        type=Path,
+        default=None,
+        help="folder of plans: each instance's plan is read from it when there, else planned "
+        "and saved in it, so that a later run simulates the very same plans",
+    )
     args = parser.parse_args()
     if args.clearance is not None:
         _plan_with_clearance(args.clearance)
@@ -165,7 +200,7 @@ def main() -> int:
     meta = {"python": platform.python_version(), "machine": platform.machine()}
     for seed in range(args.seeds):
         for family in families:
-            run = run_one(family, seed, args.planner, args.parallel)
+            run = run_one(family, seed, args.planner, args.parallel, args.plans)
             runs.append(run)
             print(
                 f"{family} seed {seed}: sim {'ok' if run.sim_success else 'FAILED'}, "

@@ -115,24 +115,27 @@ class DualArmIK:
     def _arms_apart(self) -> mink.CollisionAvoidanceLimit:
         """Neighbouring arms keep ARM_GAP between their bodies, from the elbow on: the QP
         slows a joint motion that would bring them closer."""
-        m = self.model
-
-        def geoms(hand: str) -> list[int]:
-            return [
-                g
-                for g in range(m.ngeom)
-                if (m.geom_contype[g] or m.geom_conaffinity[g])
-                and m.body(m.geom_bodyid[g]).name.startswith(f"{hand}/")
-                and m.body(m.geom_bodyid[g]).name.split("/")[1] not in BASE_LINKS
-            ]
-
-        pairs = [(geoms(a), geoms(b)) for a, b in zip(self.hands, self.hands[1:], strict=False)]
+        pairs = [
+            (self._moving_geoms(a), self._moving_geoms(b))
+            for a, b in zip(self.hands, self.hands[1:], strict=False)
+        ]
         return mink.CollisionAvoidanceLimit(
-            m,
+            self.model,
             pairs,
             minimum_distance_from_collisions=ARM_GAP,
             collision_detection_distance=ARM_DETECT,
         )
+
+    def _moving_geoms(self, hand: str) -> list[int]:
+        """The arm's colliding geoms from the elbow on, hand included."""
+        m = self.model
+        return [
+            g
+            for g in range(m.ngeom)
+            if (m.geom_contype[g] or m.geom_conaffinity[g])
+            and m.body(m.geom_bodyid[g]).name.startswith(f"{hand}/")
+            and m.body(m.geom_bodyid[g]).name.split("/")[1] not in BASE_LINKS
+        ]
 
     def arm_q(self, hand: str) -> np.ndarray:
         return self.configuration.q[self.qpos_index[hand]].copy()
@@ -223,6 +226,15 @@ class DualArmIK:
             return math.inf
         theirs = np.vstack(others)
         return float(np.min(np.linalg.norm(mine[:, None, :] - theirs[None, :, :], axis=2)))
+
+    def link_points(self, hand: str, q: np.ndarray) -> np.ndarray:
+        """Points along the arm's links, elbow to wrist, at joints `q`."""
+        full = self.configuration.q.copy()
+        full[self.qpos_index[hand]] = q
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = full
+        mujoco.mj_kinematics(self.model, data)
+        return _link_points(self.model, data, hand)
 
     def _azimuth_change(self, hand: str, at: np.ndarray) -> float:
         """How far the arm turns about its base from the ready pose's hand to `at`."""

@@ -25,12 +25,11 @@ from llmmap.simulate.model import Failure, SimReport, StepReport
 from llmmap.simulate.skills import (
     JOINT,
     SKILL_ARGS,
-    SPEED_CARRY,
-    SPEED_FREE,
     Grip,
     Hands,
     Move,
     Wait,
+    WaitFor,
     arguments_fit,
     idle,
     objects_of,
@@ -56,7 +55,8 @@ SETTLE_MAX_S = 0.8  # ... or after this long waiting for it
 REACH_TOL = 0.02  # m: the gripper opens 8 cm around a 5-7 cm object
 REACH_ANGLE_TOL = 0.35  # rad: 20 degrees; what matters of a tilt, physics shows
 SWING_SPEED = 1.0  # rad/s of the fastest joint when an arm swings to a fresh IK solution
-GIVE_WAY_RADIUS = 0.2  # m between a hand leaving and where the other's action works
+GIVE_WAY_RADIUS = 0.2  # m between a hand leaving and where the other's action works ...
+GIVE_WAY_MAX_S = 10.0  # ... which waits for it to be gone, at most this long
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
 REST_FORWARD = 0.15  # m: a resting hand in front of its base ...
@@ -99,7 +99,7 @@ def check_plan(task: Task, plan: ParallelPlan) -> None:
 class _Motion:
     """A motion of one hand under way."""
 
-    spec: Move | Grip | Wait
+    spec: Move | Grip | Wait | WaitFor
     start_s: float
     swing: tuple[np.ndarray, np.ndarray, float, float] | None = None  # from, to, start, s
     swung: bool = False
@@ -135,14 +135,30 @@ class Runner:
                 hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2
             ),
             clearance=self._clearance,
+            links_near=self._links_at,
         )
+        self._solutions: dict[tuple[str, bytes], np.ndarray | None] = {}
         self.side_grasps: frozenset[tuple[int, str]] = frozenset()  # (step, hand), from the plan
         self.owner = self._geom_owners()
         self.time_s = 0.0
+        self.done: dict[str, bool] = {}  # per hand: its part of the step under way is done
+
+    def _solution(self, hand: str, pose: Pose) -> np.ndarray | None:
+        """The IK's offline solution for the hand at `pose`, solved once per pose."""
+        key = (hand, pose.position.tobytes() + pose.rotation.tobytes())
+        if key not in self._solutions:
+            self._solutions[key] = self.ik.reach_solution(
+                hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2
+            )
+        return self._solutions[key]
 
     def _clearance(self, hand: str, pose: Pose) -> float | None:
-        q = self.ik.reach_solution(hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2)
+        q = self._solution(hand, pose)
         return None if q is None else self.ik.clearance(hand, q)
+
+    def _links_at(self, hand: str, pose: Pose) -> np.ndarray:
+        q = self._solution(hand, pose)
+        return np.zeros((0, 3)) if q is None else self.ik.link_points(hand, q)
 
     def _rest_poses(self) -> dict[str, Pose]:
         """Each hand rests above its own side, behind the objects, out of the other's way."""
@@ -253,6 +269,7 @@ class Runner:
         }
         motions: dict[str, _Motion | None] = {hand: None for hand in self.hands_order}
         done = {hand: False for hand in self.hands_order}
+        self.done = done
         contacts = {"arm_arm": 0, "arm_object": 0}
         failures: list[Failure] = []
         start = self.time_s
@@ -297,18 +314,20 @@ class Runner:
         ), failures
 
     def _give_way(self, idle_hand: str, actions, skills) -> None:
-        """A hand going back to rest from where the other hand's action is going to work
+        """A hand going back to rest (or parking what it holds) from near where another
+        hand's action is going to work, or from beyond it on that hand's side of the table,
         clears out first: the other waits for it."""
         here = self.hands.reference[idle_hand].position
+        mine = arm_base(self.task.scene, idle_hand)[1]
         for action in actions:
             hand = action.hands[0]
+            side = np.sign(mine - arm_base(self.task.scene, hand)[1])
             if any(
                 np.linalg.norm(where[:2] - here[:2]) < GIVE_WAY_RADIUS
+                or side * (here[1] - where[1]) < GIVE_WAY_RADIUS
                 for where in self._places_of(action)
             ):
-                distance = float(np.linalg.norm(self.rest[idle_hand].position - here))
-                speed = SPEED_FREE if self.hands.holds[idle_hand] is None else SPEED_CARRY
-                skills[hand] = _after(Wait(distance / speed + 0.3), skills[hand])
+                skills[hand] = _after(WaitFor(idle_hand, GIVE_WAY_MAX_S), skills[hand])
 
     def _places_of(self, action: PlanAction) -> list[np.ndarray]:
         """Where an action works: at each object it names (e.g. the block it goes above, not
@@ -324,6 +343,8 @@ class Runner:
         if motion is None:
             return True
         elapsed = self.time_s - motion.start_s
+        if isinstance(motion.spec, WaitFor) and self.done.get(motion.spec.hand):
+            return True
         if elapsed < motion.spec.duration:
             return False
         if not isinstance(motion.spec, Move):

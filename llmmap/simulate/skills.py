@@ -23,7 +23,16 @@ from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base
+from llmmap.simulate.world import (
+    BANANA_HALF_LENGTH,
+    BANANA_RADIUS,
+    EE_SITE,
+    FLOOR,
+    STORE_BOX_SIZE,
+    WALL,
+    World,
+    arm_base,
+)
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -54,6 +63,9 @@ PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
 PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
 PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
+OVER_IT = 0.02  # a held object this near (sideways) where it is let go is above it
+NEIGHBOUR_NEAR = 0.15  # an object this near (m, sideways) a goal stands beside it ...
+UNDER = 0.025  # ... one this near stands under it
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
 SPEED_FREE = 0.45
@@ -112,7 +124,16 @@ class Wait:
     duration: float
 
 
-Motion = Move | Grip | Wait
+@dataclass(frozen=True)
+class WaitFor:
+    """Hold still until another hand has done its part of the step (e.g. cleared out of the
+    way), or at most `duration` seconds."""
+
+    hand: str
+    duration: float
+
+
+Motion = Move | Grip | Wait | WaitFor
 Skill = Generator[Motion, None, None]
 
 
@@ -148,6 +169,8 @@ class Hands:
     reachable: Callable[[str, Pose], bool] = lambda _hand, _pose: True
     # ... and how far from the other arms it is there (None: it cannot get there).
     clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
+    # ... and how far its links (elbow to wrist) are from a store box there.
+    links_near: Callable[[str, Pose], np.ndarray] = lambda _hand, _pose: np.zeros((0, 3))
 
     def __post_init__(self) -> None:
         for hand in self.world.hands:
@@ -284,6 +307,9 @@ class Hands:
         elif period is not None:
             held_now = self.reference_object(hand)
             target_yaw = self.yaw_near(hand, bottom, 0.0, period, held_now)
+            if period < math.pi * 0.75:  # a quarter turn changes the hand's closing axis
+                quarter = self.yaw_near(hand, bottom, target_yaw + period, math.pi, held_now)
+                target_yaw = self.across_neighbour(hand, bottom, upright, (target_yaw, quarter))
             upright = rotation_about(np.array([0.0, 0.0, 1.0]), target_yaw) @ upright
         # Travel just above what is in the way, whether the object is higher now or not.
         clear = max(bottom[2], self._highest_between(now.position, bottom, hold.obj))
@@ -301,6 +327,40 @@ class Hands:
             ):
                 pose = self.hand_for_object(hand, Pose(position, heading))
                 yield self.move(hand, pose, speed, spills, heading_free=heading_free)
+
+    def across_neighbour(
+        self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaws: tuple[float, ...]
+    ) -> float:
+        """Of the held object's yaws at `bottom`, the first unless an object stands beside
+        the goal (e.g. the other pile on the tray): then the one that puts the hand's closing
+        axis most across the way to it.  The Panda's hand is 20 cm long along that axis and
+        6 cm thick across it: along it, the palm and opened fingers reach the other pile."""
+        hold = self.holds[hand]
+        assert hold is not None
+        near = self.neighbour(bottom, hold.obj)
+        if near is None:
+            return yaws[0]
+        way = near / np.linalg.norm(near)
+
+        def along(yaw: float) -> float:
+            rotation = rotation_about(np.array([0.0, 0.0, 1.0]), yaw) @ upright
+            closing = (rotation @ hold.offset_rot.T)[:, 1]
+            return abs(float(np.dot(closing[:2], way)))
+
+        return min(yaws, key=lambda yaw: along(yaw) - 1e-3 * (yaw == yaws[0]))
+
+    def neighbour(self, at: np.ndarray, moving: str) -> np.ndarray | None:
+        """The horizontal way from `at` to the nearest object standing within NEIGHBOUR_NEAR
+        beside it (not under it, nor held), or None."""
+        best = None
+        for obj in self.scene.objects:
+            if obj.name == moving or self.is_held(obj.name):
+                continue
+            d = self.world.pose(obj.name)[0][:2] - at[:2]
+            distance = float(np.linalg.norm(d))
+            if UNDER < distance < NEIGHBOUR_NEAR and (best is None or distance < best[0]):
+                best = (distance, d)
+        return None if best is None else best[1]
 
     def travel(self, hand: str, pose: Pose, going_to: str) -> Skill:
         """An empty hand's way to `pose` over the table: straight, or, where the fingers would
@@ -606,7 +666,7 @@ def move_above(hands: Hands, hand: str, name: str, below: str) -> Skill:
 def place(hands: Hands, hand: str, name: str, below: str) -> Skill:
     base = hands.world.pose(below)[0]
     bottom = np.array([base[0], base[1], hands.top(below) + RELEASE_GAP])
-    yield from _let_go(hands, hand, name, bottom)
+    yield from _let_go(hands, hand, name, bottom, below)
 
 
 def place_in(hands: Hands, hand: str, name: str, container: str) -> Skill:
@@ -614,10 +674,16 @@ def place_in(hands: Hands, hand: str, name: str, container: str) -> Skill:
     # Down into the container, but not lower than its rim minus the object's own height.
     floor = base[2] + FLOOR + 0.01
     bottom = np.array([base[0], base[1], floor])
-    yield from _let_go(hands, hand, name, bottom)
+    yield from _let_go(hands, hand, name, bottom, container)
 
 
-def _let_go(hands: Hands, hand: str, name: str, bottom: np.ndarray) -> Skill:
+def _let_go(hands: Hands, hand: str, name: str, bottom: np.ndarray, into: str = "") -> Skill:
+    """Down to `bottom`, let go and lift; from above it, first, when the hand is elsewhere
+    (it parked the object while the other hand worked): a straight way down from there
+    would sweep the object through what stands beside the goal."""
+    if np.linalg.norm(hands.reference_object(hand)[:2] - bottom[:2]) > OVER_IT:
+        round_goal = bool(into) and hands.world.shapes[into].container
+        yield from hands.carry(hand, bottom + [0, 0, HOVER], into_round=round_goal)
     upright = _upright(hands.object_pose(name).rotation)
     yield hands.move(hand, hands.hand_for_object(hand, Pose(bottom, upright)), SPEED_FINE)
     side = hands.holds[hand] is not None and hands.holds[hand].side
@@ -632,10 +698,65 @@ def _let_go(hands: Hands, hand: str, name: str, bottom: np.ndarray) -> Skill:
     hands.touching[hand].discard(name)
 
 
+PUSH_CLEAR = 0.02  # m between a pushed object's side and another object's it passes
+# Where along the straight way a detour's corner may lie, and how far aside of it.
+PUSH_DETOURS = (0.0, 0.2, 0.35, 0.5, 0.7)
+PUSH_ASIDE = (0.06, 0.1, 0.14, 0.18, 0.22, 0.26)
+
+
 def push(hands: Hands, hand: str, name: str, point: str) -> Skill:
-    """Slide a bulky object along the table with the closed fingers behind it."""
-    start = hands.world.pose(name)[0]
+    """Slide a bulky object along the table with the fingers behind it: straight to the
+    point, or, where it would shove something standing on the way (the plan knows nothing
+    of that), in two pushes round it."""
     goal, _ = hands.point_surface(point)
+    for corner in _push_way(hands, name, goal):
+        yield from _push_straight(hands, hand, name, corner)
+
+
+def _push_way(hands: Hands, name: str, goal: np.ndarray) -> list[np.ndarray]:
+    """The corners of the pushed object's way: [goal], or [corner, goal] round what stands
+    within its width of the straight way, the shortest such detour."""
+    start = hands.world.pose(name)[0]
+    radius = hands.world.shapes[name].radius
+    # Each other object's position and the distance to keep from it: its side PUSH_CLEAR
+    # from the pushed one's, or, nearer than that already, no nearer than now.
+    others = []
+    for obj in hands.scene.objects:
+        if obj.name != name and not hands.is_held(obj.name):
+            p = hands.world.pose(obj.name)[0]
+            now = float(np.linalg.norm(p[:2] - start[:2]))
+            keep = radius + _footprint(hands, obj.name) + PUSH_CLEAR
+            others.append((p, min(keep, now - 0.01)))
+
+    def clear(a: np.ndarray, b: np.ndarray) -> bool:
+        return all(_distance_to_segment(p[:2], a[:2], b[:2]) >= keep for p, keep in others)
+
+    if clear(start, goal):
+        return [goal]
+    d = goal[:2] - start[:2]
+    across = np.array([-d[1], d[0], 0.0]) / (np.linalg.norm(d) or 1.0)
+    corners = [
+        start + (goal - start) * t + across * side * aside
+        for t in PUSH_DETOURS
+        for aside in PUSH_ASIDE
+        for side in (1.0, -1.0)
+    ]
+    corners = [c for c in corners if clear(start, c) and clear(c, goal)]
+    if not corners:
+        return [goal]
+    way = min(corners, key=lambda c: np.linalg.norm(c - start) + np.linalg.norm(goal - c))
+    return [np.array([way[0], way[1], goal[2]]), goal]
+
+
+def _footprint(hands: Hands, name: str) -> float:
+    """The radius of the circle an object stands in: the banana is long, not round."""
+    if "banana" in name:
+        return BANANA_HALF_LENGTH + BANANA_RADIUS
+    return hands.world.shapes[name].radius
+
+
+def _push_straight(hands: Hands, hand: str, name: str, goal: np.ndarray) -> Skill:
+    start = hands.world.pose(name)[0]
     direction = goal[:2] - start[:2]
     length = float(np.linalg.norm(direction))
     if length < 1e-3:
@@ -721,6 +842,31 @@ POUR_CLEAR = 0.2
 POUR_NEARER = 0.02  # ... or, nearer already, come at most this much nearer
 
 
+# Points along the hand behind its site (m), out to the wrist's link, and the least distance
+# from them to a store box's sides: the hand and the wrist link are ~0.09 m thick.
+HAND_BACK = (0.0, 0.05, 0.1, 0.15, 0.2)
+BOX_CLEAR = 0.05
+
+
+def _box_clearance(hands: Hands, hand: str, pose: Pose) -> float:
+    """The least distance from the hand's axis (site to wrist) and the arm's links there to
+    a store box."""
+    points = [pose.position - pose.rotation[:, 2] * back for back in HAND_BACK]
+    points += list(hands.links_near(hand, pose))
+    least = math.inf
+    table = hands.scene.table.height
+    for point in hands.scene.points:
+        if point.kind != PointKind.STORE:
+            continue
+        p = point.position
+        half = np.array([STORE_BOX_SIZE / 2, STORE_BOX_SIZE / 2, (p.z - table) / 2])
+        middle = np.array([p.x, p.y, (p.z + table) / 2])
+        for at in points:
+            outside = np.maximum(np.abs(at - middle) - half, 0.0)
+            least = min(least, float(np.linalg.norm(outside)))
+    return least
+
+
 def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
     """The side to pour from: of the sides around the target whose tipped poses the arm
     reaches, the nearest to the one facing the arm's base that keeps the arm POUR_CLEAR from
@@ -750,6 +896,8 @@ def choose_pour(hands: Hands, hand: str, name: str, target: str) -> PourWay:
             clearances = [hands.clearance(hand, pose) for pose in poses]
             if any(c is None for c in clearances):
                 continue
+            if min(_box_clearance(hands, hand, pose) for pose in poses) < BOX_CLEAR:
+                continue  # the wrist or forearm would come down on the store box
             if min(clearances) >= enough:
                 return way
             if min(clearances) > best_clearance:
