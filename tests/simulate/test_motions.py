@@ -1,0 +1,123 @@
+"""Motions fixed against plans that failed in the simulator: each test runs such a plan (as the
+optimal planner once returned it) and checks what went wrong no longer does."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+from llmmap.plan.model import ParallelPlan, PlanAction
+from llmmap.tasks.registry import generate
+
+if not all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "gymnasium_robotics")):
+    pytest.skip("the simulator extra is not installed", allow_module_level=True)
+
+JOINT = ("co_hold", "co_move_to")
+
+
+def _plan(*steps: str) -> ParallelPlan:
+    """A plan from lines of actions, a step's actions separated by ' | '."""
+    built = []
+    for line in steps:
+        actions = []
+        for text in line.split(" | "):
+            action, *args = text.split()
+            hands = tuple(args[:2]) if action in JOINT else (args[0],)
+            actions.append(PlanAction(action=action, args=tuple(args), hands=hands))
+        built.append(tuple(actions))
+    return ParallelPlan(makespan=len(built), steps=tuple(built))
+
+
+def _simulated(family: str, seed: int, plan: ParallelPlan):
+    from llmmap.simulate import judge, simulator
+
+    task = generate(family, seed)
+    runner = simulator().Runner(task)
+    report = simulator()._run(runner, task, plan, lambda _s: None, None, None)
+    return task, runner, report, judge
+
+
+@pytest.mark.slow
+def test_a_block_placed_after_its_hand_parked_it_leaves_the_pile_beside_standing():
+    # Two piles side by side on the tray; the right hand parks the purple block while the left
+    # places, then places it: straight down from where it parked, it swept the other pile over.
+    plan = _plan(
+        "grasp left red_block red_block_spot left_area | "
+        "grasp right pink_block pink_block_spot overlap_area",
+        "move_to left red_block red_block_spot left_area tray overlap_area",
+        "release left red_block tray overlap_area",
+        "grasp left yellow_block yellow_block_spot left_area | "
+        "move_to right pink_block pink_block_spot overlap_area tray overlap_area",
+        "release right pink_block tray overlap_area",
+        "move_above left yellow_block red_block yellow_block_spot left_area overlap_area | "
+        "grasp right purple_block purple_block_spot right_area",
+        "move_above right purple_block pink_block purple_block_spot right_area overlap_area",
+        "place left yellow_block red_block overlap_area",
+        "place right purple_block pink_block overlap_area",
+    )
+    _task, _runner, report, _judge = _simulated("stackblock-4", 2, plan)
+    assert not report.dropped, report.failures
+    assert report.success, report.failures
+
+
+@pytest.mark.slow
+def test_a_hand_waits_for_the_other_to_clear_out_before_working_past_it():
+    # The left hand grasps a block in the overlap area, right of the tray, then parks it while
+    # the right hand takes its block to the tray: the arms touched for 100 ticks.
+    plan = _plan(
+        "grasp left brown_block brown_block_spot left_area | "
+        "grasp right orange_block orange_block_spot overlap_area",
+        "move_to right orange_block orange_block_spot overlap_area tray overlap_area",
+        "release right orange_block tray overlap_area",
+        "move_above left brown_block orange_block brown_block_spot left_area overlap_area",
+        "place left brown_block orange_block overlap_area | "
+        "grasp right red_block red_block_spot overlap_area",
+        "grasp left purple_block purple_block_spot overlap_area",
+        "move_above right red_block brown_block red_block_spot overlap_area overlap_area",
+        "place right red_block brown_block overlap_area",
+        "move_above left purple_block red_block purple_block_spot overlap_area overlap_area",
+        "place left purple_block red_block overlap_area | "
+        "grasp right green_block green_block_spot right_area",
+        "move_above right green_block purple_block green_block_spot right_area overlap_area",
+        "place right green_block purple_block overlap_area",
+    )
+    _task, _runner, report, _judge = _simulated("stackblock-5", 0, plan)
+    assert report.arm_arm_contacts == 0, report.failures
+    assert report.success, report.failures
+
+
+@pytest.mark.slow
+def test_the_bowl_is_pushed_round_the_banana_not_through_it():
+    # The straight way from the bowl's spot to the table's centre passes 5 cm from the banana.
+    plan = _plan(
+        "grasp left apple apple_spot left_area | "
+        "push right bowl bowl_spot right_area table_centre overlap_area",
+        "move_above left apple bowl apple_spot left_area overlap_area",
+        "place_in left apple bowl overlap_area | grasp right banana banana_spot right_area",
+        "move_above right banana bowl banana_spot right_area overlap_area",
+        "place_in right banana bowl overlap_area",
+        "co_hold left right bowl table_centre overlap_area",
+        "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
+    )
+    _task, _runner, report, _judge = _simulated("servefruit", 11, plan)
+    assert not report.dropped, report.failures
+    assert report.success, report.failures
+
+
+@pytest.mark.slow
+def test_water_poured_beside_the_store_box_ends_in_the_target_cup():
+    # The target cup stands 13 cm from the store box: poured from the side facing the arm's
+    # base, the wrist came down on the box and the beads fell from 4 cm too high.
+    plan = _plan(
+        "grasp right blue_cup blue_cup_spot right_area",
+        "pour right blue_cup yellow_cup right_area",
+        "move_to right blue_cup blue_cup_spot right_area store_point right_area",
+        "release right blue_cup store_point right_area",
+        "grasp right yellow_cup yellow_cup_spot right_area",
+        "move_to right yellow_cup yellow_cup_spot right_area serve_point right_area",
+    )
+    task, runner, report, judge = _simulated("servewater", 6, plan)
+    inside = sum(judge._in_cup(runner.world, task.target.target_cup, b) for b in runner.world.beads)
+    assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE, report.failures
+    assert report.success, report.failures
