@@ -66,6 +66,7 @@ PARKED_AWAY = 0.1  # a held object this far from the point it is released at was
 OVER_IT = 0.02  # a held object this near (sideways) where it is let go is above it
 NEIGHBOUR_NEAR = 0.15  # an object this near (m, sideways) a goal stands beside it ...
 UNDER = 0.025  # ... one this near stands under it
+SAME_SURFACE = 0.02  # m between the bottoms of two objects resting on one surface
 SLOT_GAP = 0.075  # centre to centre of two objects put at one point (e.g. two piles)
 # Speeds (m/s) and times (s).
 SPEED_FREE = 0.45
@@ -206,11 +207,14 @@ class Hands:
         return np.array([p.x, p.y, p.z]), scene_point.kind != PointKind.SERVE
 
     def free_slot(self, point: np.ndarray, moving: str) -> np.ndarray:
-        """The point itself, or beside it when something already rests there."""
+        """The point itself, or beside it when something already rests there (on the same
+        surface: a cup on the table beside the store box is not on the box's top)."""
         others = [
             self.world.pose(o.name)[0][:2]
             for o in self.scene.objects
-            if o.name != moving and not self.is_held(o.name)
+            if o.name != moving
+            and not self.is_held(o.name)
+            and abs(self.world.pose(o.name)[0][2] - point[2]) < SAME_SURFACE
         ]
         for k in range(7):
             offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1)
