@@ -29,13 +29,18 @@ def _plan(*steps: str) -> ParallelPlan:
     return ParallelPlan(makespan=len(built), steps=tuple(built))
 
 
-def _simulated(family: str, seed: int, plan: ParallelPlan):
+def _succeeds(family: str, seed: int, plan: ParallelPlan):
+    """Simulate the plan on the instance; it succeeds, with nothing dropped or toppled and no
+    arm-arm contact."""
     from llmmap.simulate import judge, simulator
 
     task = generate(family, seed)
     runner = simulator().Runner(task)
     report = simulator()._run(runner, task, plan, lambda _s: None, None, None)
-    return task, runner, report, judge
+    assert not report.dropped, report.failures
+    assert report.arm_arm_contacts == 0, report.failures
+    assert report.success, report.failures
+    return task, runner, judge
 
 
 @pytest.mark.slow
@@ -56,9 +61,7 @@ def test_a_block_placed_after_its_hand_parked_it_leaves_the_pile_beside_standing
         "place left yellow_block red_block overlap_area",
         "place right purple_block pink_block overlap_area",
     )
-    _task, _runner, report, _judge = _simulated("stackblock-4", 2, plan)
-    assert not report.dropped, report.failures
-    assert report.success, report.failures
+    _succeeds("stackblock-4", 2, plan)
 
 
 @pytest.mark.slow
@@ -82,9 +85,7 @@ def test_a_hand_waits_for_the_other_to_clear_out_before_working_past_it():
         "move_above right green_block purple_block green_block_spot right_area overlap_area",
         "place right green_block purple_block overlap_area",
     )
-    _task, _runner, report, _judge = _simulated("stackblock-5", 0, plan)
-    assert report.arm_arm_contacts == 0, report.failures
-    assert report.success, report.failures
+    _succeeds("stackblock-5", 0, plan)
 
 
 @pytest.mark.slow
@@ -100,9 +101,7 @@ def test_the_bowl_is_pushed_round_the_banana_not_through_it():
         "co_hold left right bowl table_centre overlap_area",
         "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
     )
-    _task, _runner, report, _judge = _simulated("servefruit", 11, plan)
-    assert not report.dropped, report.failures
-    assert report.success, report.failures
+    _succeeds("servefruit", 11, plan)
 
 
 @pytest.mark.slow
@@ -117,7 +116,6 @@ def test_water_poured_beside_the_store_box_ends_in_the_target_cup():
         "grasp right yellow_cup yellow_cup_spot right_area",
         "move_to right yellow_cup yellow_cup_spot right_area serve_point right_area",
     )
-    task, runner, report, judge = _simulated("servewater", 6, plan)
+    task, runner, judge = _succeeds("servewater", 6, plan)
     inside = sum(judge._in_cup(runner.world, task.target.target_cup, b) for b in runner.world.beads)
-    assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE, report.failures
-    assert report.success, report.failures
+    assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE
