@@ -292,6 +292,17 @@ class Runner:
                     Failure(step=t + 1, hand="both", kind="stuck", message="the step did not end")
                 )
                 break
+        for hand, name, aside in self.hands.missed:
+            failures.append(
+                Failure(
+                    step=t + 1,
+                    hand=hand,
+                    kind="reach",
+                    message=f"the grasp of {name} missed: the fingertips closed "
+                    f"{aside * 100:.1f} cm outside it",
+                )
+            )
+        self.hands.missed.clear()
         if contacts["arm_arm"]:
             hands_at = ", ".join(str(a) for a in actions) or "resting"
             failures.append(

@@ -36,6 +36,7 @@ from llmmap.simulate.world import (
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
+GRASP_MISS = 0.02  # fingertips this far outside an object when they close: the grasp missed
 GRIP_ABOVE_BOTTOM = 0.012  # fingertips this far above an object's bottom when grasping ...
 # ... but a cup is held high up its wall: the palm sits 8.3 cm above the fingertips, and
 # held at the bottom it would come down on the rim of a 9 cm cup and, tipped, cover its
@@ -165,6 +166,8 @@ class Hands:
     holds: dict[str, Hold | None] = field(default_factory=dict)
     opening: dict[str, float] = field(default_factory=dict)
     touching: dict[str, set[str]] = field(default_factory=dict)
+    # Grasps whose fingers closed away from the object: (hand, object, metres aside).
+    missed: list[tuple[str, str, float]] = field(default_factory=list)
     wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
     # Whether the arm can bring its hand to a pose, solved offline (the IK's own check) ...
     reachable: Callable[[str, Pose], bool] = lambda _hand, _pose: True
@@ -228,8 +231,17 @@ class Hands:
 
     # ---- grasping ---------------------------------------------------------------------
 
-    def weld(self, hand: str, name: str, side: bool = False) -> None:
-        """Switch the hand's weld to the object on at their present relative pose."""
+    def weld(self, hand: str, name: str, side: bool = False, beside: float = 0.0) -> None:
+        """Switch the hand's weld to the object on at their present relative pose; noted in
+        `missed` when the fingertips are not at the object (a weld would hold it anyway), or,
+        for a hand pressed against its side, more than `beside` from it."""
+        site, obj = self.site(hand), self.object_pose(name)
+        tips = site.position + site.rotation[:, 2] * FINGER_REACH
+        shape = self.world.shapes[name]
+        aside = float(np.linalg.norm(tips[:2] - obj.position[:2])) - shape.radius
+        height = tips[2] - obj.position[2]
+        if aside > GRASP_MISS + beside or not -GRASP_MISS < height < shape.height + GRASP_MISS:
+            self.missed.append((hand, name, max(aside, 0.0)))
         m, d = self.world.model, self.world.data
         eq = self.world.welds[(hand, name)]
         b1, b2 = m.eq_obj1id[eq], m.eq_obj2id[eq]
@@ -966,7 +978,7 @@ def co_hold(hands: Hands, hand: str, partner: str, name: str) -> Skill:
     hands.touching[hand].add(name)
     squeeze = at - [0, side * CO_HOLD_SQUEEZE, 0]
     yield hands.move(hand, Pose(squeeze, rotation), SPEED_FINE)
-    hands.weld(hand, name)
+    hands.weld(hand, name, beside=CO_HOLD_GAP)
 
 
 def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:

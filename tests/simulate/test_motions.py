@@ -9,6 +9,7 @@ import pytest
 
 from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.tasks.registry import generate
+from tests.simulate.tiny import one_block_task
 
 if not all(importlib.util.find_spec(m) for m in ("mujoco", "mink", "gymnasium_robotics")):
     pytest.skip("the simulator extra is not installed", allow_module_level=True)
@@ -119,3 +120,15 @@ def test_water_poured_beside_the_store_box_ends_in_the_target_cup():
     task, runner, judge = _succeeds("servewater", 6, plan)
     inside = sum(judge._in_cup(runner.world, task.target.target_cup, b) for b in runner.world.beads)
     assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE
+
+
+@pytest.mark.slow
+def test_a_grasp_out_of_reach_is_reported_missed_though_the_weld_would_hold():
+    from llmmap.simulate import simulator
+
+    # The blue block stands at the table's left edge, 1.25 m from the right arm's base.
+    plan = _plan("grasp right blue_block blue_block_spot right_area")
+    report = simulator().simulate(one_block_task(ledge=True), plan)
+    missed = [f for f in report.failures if "grasp of blue_block missed" in f]
+    assert missed and missed[0].startswith("step 1 right:"), report.failures
+    assert not report.success
