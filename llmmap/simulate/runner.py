@@ -293,15 +293,9 @@ class Runner:
                 )
                 break
         for hand, name, aside in self.hands.missed:
-            failures.append(
-                Failure(
-                    step=t + 1,
-                    hand=hand,
-                    kind="reach",
-                    message=f"the grasp of {name} missed: the fingertips closed "
-                    f"{aside * 100:.1f} cm outside it",
-                )
-            )
+            closed = f"the fingertips closed {aside * 100:.1f} cm outside it"
+            message = f"the grasp of {name} missed: {closed}"
+            failures.append(Failure(step=t + 1, hand=hand, kind="reach", message=message))
         self.hands.missed.clear()
         if contacts["arm_arm"]:
             hands_at = ", ".join(str(a) for a in actions) or "resting"
