@@ -152,6 +152,10 @@ def part_a(run: Runner, seeds: Sequence[int], family: str) -> str:
         "| FMAP s (limit if failed) | ratio |",
         "|---|---|---|---|---|---|---|---|",
     ]
+    # Every optimal run first: FMAP's library, once imported, makes each planner child this
+    # process forks slower (its bigger memory is copied on write; about 15 % on StackBlock-5).
+    for seed in seeds:
+        run.measure(family, DUAL, seed, OPTIMAL)
     pairs = []
     for seed in seeds:
         opt = run.measure(family, DUAL, seed, OPTIMAL)
@@ -318,14 +322,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     timeouts = {OPTIMAL: args.timeout, SEQUENTIAL: args.sequential_timeout, FMAP: args.fmap_timeout}
     run = Runner(args.parallel, timeouts, log)
-    tables = []
-    if "a" in args.parts:
-        tables.append(part_a(run, args.seeds, args.family))
-    if "b" in args.parts:
-        tables.append(part_b(run, args.seeds, args.psrr_families, args.cells))
+    # Measured in the order c, b, a, so that no optimal run comes after FMAP's (part a's)
+    # library is imported; printed a, b, c.
+    tables: dict[str, str] = {}
     if "c" in args.parts:
-        tables.append(part_c(run, args.scaling_seeds, args.blocks, args.cells))
-    print("\n\n".join(tables))
+        tables["c"] = part_c(run, args.scaling_seeds, args.blocks, args.cells)
+    if "b" in args.parts:
+        tables["b"] = part_b(run, args.seeds, args.psrr_families, args.cells)
+    if "a" in args.parts:
+        tables["a"] = part_a(run, args.seeds, args.family)
+    print("\n\n".join(tables[part] for part in PARTS if part in tables))
     record = {
         "when": datetime.now(UTC).isoformat(timespec="seconds"),
         "machine": f"{platform.machine()}, Python {platform.python_version()}",

@@ -278,11 +278,14 @@ def main() -> int:
     families = args.families.split(",")
     rows: list[Measurement] = []
     machine = f"{platform.machine()}, {platform.python_version()}, {_cores()} cores"
-    for family in families:
-        for seed in range(args.seeds):
-            task = generate(family, seed)
-            for planner in planners:
-                rows.append(measure(task, planner, args.timeout, args.parallel))
+    # Planner by planner: once a planner's library is imported (unified-planning for FMAP and
+    # Fast Downward), every planner child this process forks gets slower, its bigger memory
+    # copied on write; the optimal planner's StackBlock-5 median rose by about 15 % in one
+    # process after `import unified_planning`.
+    for planner in planners:
+        for family in families:
+            for seed in range(args.seeds):
+                rows.append(measure(generate(family, seed), planner, args.timeout, args.parallel))
                 r = rows[-1]
                 save(args.out, machine, rows, [], [], args.parallel)
                 print(
