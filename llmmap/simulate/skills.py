@@ -23,16 +23,7 @@ from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import (
-    BANANA_HALF_LENGTH,
-    BANANA_RADIUS,
-    EE_SITE,
-    FLOOR,
-    STORE_BOX_SIZE,
-    WALL,
-    World,
-    arm_base,
-)
+from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -741,7 +732,7 @@ def _push_way(hands: Hands, name: str, goal: np.ndarray) -> list[np.ndarray]:
         if obj.name != name and not hands.is_held(obj.name):
             p = hands.world.pose(obj.name)[0]
             now = float(np.linalg.norm(p[:2] - start[:2]))
-            keep = radius + _footprint(hands, obj.name) + PUSH_CLEAR
+            keep = radius + hands.world.shapes[obj.name].footprint + PUSH_CLEAR
             others.append((p, min(keep, now - 0.01)))
 
     def clear(a: np.ndarray, b: np.ndarray) -> bool:
@@ -762,13 +753,6 @@ def _push_way(hands: Hands, name: str, goal: np.ndarray) -> list[np.ndarray]:
         return [goal]
     way = min(corners, key=lambda c: np.linalg.norm(c - start) + np.linalg.norm(goal - c))
     return [np.array([way[0], way[1], goal[2]]), goal]
-
-
-def _footprint(hands: Hands, name: str) -> float:
-    """The radius of the circle an object stands in: the banana is long, not round."""
-    if "banana" in name:
-        return BANANA_HALF_LENGTH + BANANA_RADIUS
-    return hands.world.shapes[name].radius
 
 
 def _push_straight(hands: Hands, hand: str, name: str, goal: np.ndarray) -> Skill:

@@ -107,6 +107,12 @@ class Shape:
     height: float
     radius: float  # half the width across which a hand closes
     container: bool = False
+    long_radius: float | None = None  # for a long object: half its length, ends included
+
+    @property
+    def footprint(self) -> float:
+        """The radius of the circle the object stands in on the table."""
+        return self.radius if self.long_radius is None else self.long_radius
 
 
 def shape_of(obj: SceneObject) -> Shape:
@@ -117,7 +123,9 @@ def shape_of(obj: SceneObject) -> Shape:
     if obj.kind == "bowl":
         return Shape(BOWL_HEIGHT, BOWL_RADIUS, container=True)
     if "banana" in obj.name:
-        return Shape(2 * BANANA_RADIUS, BANANA_RADIUS)
+        # Long, not round: it stands in a circle as wide as it is long.
+        half_length = BANANA_HALF_LENGTH + BANANA_RADIUS
+        return Shape(2 * BANANA_RADIUS, BANANA_RADIUS, long_radius=half_length)
     return Shape(2 * APPLE_RADIUS, APPLE_RADIUS)  # an apple, or any other round fruit
 
 
