@@ -107,15 +107,16 @@ def landmarks(
             open_groups = [g for g, v in enumerate(values) if not v & known]
             for g in open_groups:
                 possible = {x for x in values[g] if along >> reach.index[x] & 1}
-                for f in sorted(known):
+                now = frozenset(known)
+                for f in sorted(now):
                     if not possible:
                         break
                     if f in values[g] or not freezes(f, g):
                         continue
                     left: set[Atom] = set()
-                    for i in last_achievers(f, frozenset(known)):
+                    for i in last_achievers(f, now):
                         left |= left_by(i, g)
-                    if true_throughout(f, frozenset(known)):
+                    if true_throughout(f, now):
                         left |= values[g] & task.init
                     possible &= left
                 if len(possible) == 1:

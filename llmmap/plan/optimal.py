@@ -101,7 +101,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         if a.delete or not a.add <= a.pre
     )
     task = GroundTask(kept, task.init, task.goal, task.hands)
-    fluents = _fluents(task)
+    fluents = task.fluents
     mutexes = _mutexes(fluents, groups, reach)
     layers = relaxed_layers(task.actions, task.init)
     depth = layers.depth(task.goal)
@@ -144,13 +144,9 @@ def _mutexes(
     return tuple(sorted(pairs))
 
 
-def _fluents(task: GroundTask) -> frozenset[Atom]:
-    return task.fluents
-
-
 def _state_bound(task: GroundTask, groups: Sequence[FactGroup]) -> int:
     """Return an upper bound on the reachable states: a shortest plan never repeats a state."""
-    left = set(_fluents(task))
+    left = set(task.fluents)
     bound = 1
     for g in sorted(groups, key=lambda g: -len(g.facts)):
         mine = g.facts & left
@@ -218,7 +214,7 @@ class ActionClass:
 def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
     """Merge the actions that may share a class; the rest are classes of one."""
     task = prepared.task
-    fluents = _fluents(task)
+    fluents = task.fluents
     # Static facts hold throughout: they tell no action apart, even where a group has them.
     group_of: dict[Atom, int] = {}
     for g, group in enumerate(prepared.groups):
@@ -297,7 +293,7 @@ def encode(prepared: Prepared, sequential: bool = False, rule: ParallelRule = FR
     """Return the task as facts for `steps.lp`, with facts, classes and actions numbered; one
     action per step needs no interference facts, nor arms kept apart."""
     task = prepared.task
-    fluents = sorted(_fluents(task))
+    fluents = sorted(task.fluents)
     num = {f: i for i, f in enumerate(fluents)}
     hands = {h: i for i, h in enumerate(task.hands)}
     classes = action_classes(prepared)
