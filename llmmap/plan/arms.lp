@@ -12,7 +12,9 @@
 % Where each thing needed is at the start of step t: its point, or that of what it rests on.
 where(O,P,t-1) :- placed(F,O,P), holds(F,t-1).
 where(O,P,t-1) :- placed0(O,P).
-where(O,P,t-1) :- rests(F,O,O2), holds(F,t-1), where(O2,P,t-1).
+% A thing rests on (or is held above) another: one atom for both facts keeps the rules few.
+sup(O,O2,t-1) :- rests(F,O,O2), holds(F,t-1).
+where(O,P,t-1) :- sup(O,O2,t-1), where(O2,P,t-1).
 where(O,P,t-1) :- rests0(O,O2), where(O2,P,t-1).
 
 % The points each hand works at in step t.
