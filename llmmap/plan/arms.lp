@@ -7,6 +7,7 @@
 %   placed0(O,P)  rests0(O,O2)    the same, true throughout
 %   below(H1,H2)              H1 is mounted right of H2 (lower y)
 %   close(P,Q)                a lower hand at P and an upper one at Q are closer than the clearance
+%   sees(H,P)                 hand H may work at a thing lying at P (its areas)
 
 #program step(t).
 % Where each thing needed is at the start of step t: its point, or that of what it rests on.
@@ -22,7 +23,7 @@ touch(H,P,t) :- occ(K,t), tpt(K,P), uses(K,H).
 works(H,O,t) :- occ(K,t), tref(K,O), uses(K,H).
 touch(H,P,t) :- sel(A,t), mem(K,A), tptm(A,P), uses(K,H).
 works(H,O,t) :- sel(A,t), mem(K,A), trefm(A,O), uses(K,H).
-touch(H,P,t) :- works(H,O,t), where(O,P,t-1).
+touch(H,P,t) :- works(H,O,t), where(O,P,t-1), sees(H,P).
 joint(H1,H2,t) :- occ(K,t), shared(K), uses(K,H1), uses(K,H2), below(H1,H2).
 
 % Two hands doing different actions keep apart along y, in mount order.

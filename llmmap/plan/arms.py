@@ -23,6 +23,9 @@ if TYPE_CHECKING:
     from llmmap.plan.optimal import ActionClass
 
 ARMS_PROGRAM = "arms.lp"
+# The domain's static facts of reach: a point lies in an area; a hand reaches an area.
+POINT_IN_AREA = "point_at"
+REACHES_AREA = "arm_access"
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,7 @@ def arm_facts(
                 out += rest
                 watched.add(i)
     out += _place_facts(task, num, rule, needed, point, thing)
+    out += _sight_facts(task, hands, mounted, points)
     for i, lower in enumerate(mounted):
         out += [f"below({hands[lower]},{hands[upper]})." for upper in mounted[i + 1 :]]
     for p, i in points.items():
@@ -81,6 +85,30 @@ def arm_facts(
             if rule.too_close(rule.y[p], rule.y[q]):
                 out.append(f"close({i},{j}).")
     return ArmFacts(tuple(out), frozenset(watched))
+
+
+def _sight_facts(
+    task: GroundTask, hands: Mapping[str, int], mounted: Sequence[str], points: Mapping[str, int]
+) -> list[str]:
+    """`sees(H,P)`: hand H may work at a thing lying at point P.  A hand works only on things
+    in an area it reaches (the domain's `arm_access`, `point_at`), and a thing lies in the
+    area of its point, or of the pile it rests on; so a thing's place outside the hand's
+    areas never counts for it.  A point of no area, or a task without reach facts, is seen
+    by every hand.  This only keeps the encoding small: the executor checks the plan with
+    every place counted."""
+    area_of: dict[str, set[str]] = {}
+    reached: dict[str, set[str]] = {}
+    for f in task.init:
+        if f.predicate == POINT_IN_AREA and len(f.args) == 2:
+            area_of.setdefault(f.args[0], set()).add(f.args[1])
+        elif f.predicate == REACHES_AREA and len(f.args) == 2:
+            reached.setdefault(f.args[0], set()).add(f.args[1])
+    out = []
+    for h in mounted:
+        for p, i in points.items():
+            if not reached or p not in area_of or area_of[p] & reached.get(h, set()):
+                out.append(f"sees({hands[h]},{i}).")
+    return out
 
 
 def _place_facts(task, num, rule, needed, point, thing) -> list[str]:
