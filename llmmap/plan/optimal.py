@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 from importlib.resources import files
@@ -49,9 +49,17 @@ FIRST_STEPS_AHEAD = 8
 # hard deadline at which its process is killed, so that it can still return its best plan.
 SOFT_SHARE = 0.1
 HARD_MARGIN_S = 1.0
-# Minimising actions gets this share of the time spent before, and at least FEWEST_MIN_S.
+# Minimising actions gets this share of the conflicts the makespan search met, and at least
+# FEWEST_MIN_CONFLICTS for a program of up to FEWEST_REFERENCE_RULES ground rules, fewer for a
+# larger one in proportion (a conflict's propagation costs about in proportion to the
+# program); the proving search gets FEWEST_PROOF_SHARE of them, the other the rest.  Counted
+# in conflicts, not seconds, so that the plan returned is the same on a busy machine as on an
+# idle one.  The 80 paper instances prove their fewest actions within 4700 conflicts
+# (StackBlock-5 seed 16, safe, about 60 000 rules at its 12 steps).
 FEWEST_SHARE = 0.5
-FEWEST_MIN_S = 0.5
+FEWEST_MIN_CONFLICTS = 8_000
+FEWEST_REFERENCE_RULES = 60_000
+FEWEST_PROOF_SHARE = 0.75
 
 # What a search in a child process leaves for the process's exit to free: freeing clingo's
 # control and the grounded task took about 0.015 s of a 0.35 s StackBlock-5 plan, spent
@@ -96,9 +104,7 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         )
     # An action that changes nothing never helps; one whose precondition is mutex never fires.
     kept = tuple(
-        a
-        for a in map(task.actions.__getitem__, reach.applicable)
-        if a.delete or not a.add <= a.pre
+        a for a in map(task.actions.__getitem__, reach.applicable) if a.delete or not a.add <= a.pre
     )
     task = GroundTask(kept, task.init, task.goal, task.hands)
     fluents = task.fluents
@@ -314,9 +320,9 @@ def encode(prepared: Prepared, sequential: bool = False, rule: ParallelRule = FR
     for k, c in enumerate(classes):
         out.append(f"class({k}).")
         out += [f"uses({k},{hands[h]})." for h in task.actions[c.members[0]].hands]
-        out += [f"pre({k},{num[f]})." for f in c.pre if f in num]
-        out += [f"add({k},{num[f]})." for f in c.add]
-        out += [f"del({k},{num[f]})." for f in c.delete]
+        out += [f"pre({k},{i})." for i in _numbered(c.pre, num)]
+        out += [f"add({k},{i})." for i in _numbered(c.add, num)]
+        out += [f"del({k},{i})." for i in _numbered(c.delete, num)]
         out += [f"clears({k},{g})." for g in c.clears]
         if prepared.costs is not None:
             out.append(f"cost({k},{prepared.costs[c.members[0]]}).")
@@ -326,22 +332,29 @@ def encode(prepared: Prepared, sequential: bool = False, rule: ParallelRule = FR
             for i, varying in zip(c.members, c.varying, strict=True):
                 if i in watched:
                     out.append(f"mem({k},{i}).")
-                    out += [f"mpre({i},{num[f]})." for f in varying]
+                    out += [f"mpre({i},{j})." for j in _numbered(varying, num)]
     for conjunction, j in conjunctions.items():
         out.append(f"conj({j}).")
-        out += [f"cpre({j},{num[f]})." for f in conjunction]
+        out += [f"cpre({j},{i})." for i in _numbered(conjunction, num)]
     for options, a in alternatives.items():
         out += [f"opt({a},{j})." for j in sorted(options)]
     out += clash_facts
     out += arms.facts
-    out += [f"init({num[f]})." for f in task.init if f in num]
-    out += [f"goal({num[f]})." for f in task.goal if f in num]
+    out += [f"init({i})." for i in _numbered(task.init, num)]
+    out += [f"goal({i})." for i in _numbered(task.goal, num)]
     out += [f"mutex({num[p]},{num[q]})." for p, q in prepared.mutexes]
     for g, group in enumerate(prepared.groups):
-        out += [f"in({g},{num[f]})." for f in group.facts if f in num]
+        out += [f"in({g},{i})." for i in _numbered(group.facts, num)]
         if group.exactly_one:
             out.append(f"eo({g}).")
     return Encoding("\n".join(out), classes, bool(arms.facts))
+
+
+def _numbered(facts: Iterable[Atom], num: Mapping[Atom, int]) -> list[int]:
+    """The numbers of the facts that are fluents, in order: the program's text, and so
+    clasp's search and the plan it finds, must not depend on the order of a set, which
+    changes from process to process with Python's string hashing."""
+    return sorted(num[f] for f in facts if f in num)
 
 
 def _clash_parts(
@@ -385,6 +398,7 @@ class StepSolver:
         self.ctl.assign_external(_external("query", 0), None)
         self.grounded = 0
         self.minimising = False
+        self.conflicts = 0  # met by every solve call so far
 
     def grow(self, horizon: int) -> None:
         parts = []
@@ -399,9 +413,12 @@ class StepSolver:
                 self.ctl.assign_external(_external("idle", t), None)
             self.grounded = horizon
 
-    def solve(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
-        """Look for a plan of at most `horizon` steps before the deadline; under a minimise
-        statement, keep the best plan found."""
+    def solve(
+        self, horizon: int, deadline: float, conflicts: int | None = None
+    ) -> tuple[Outcome, Steps | None]:
+        """Look for a plan of at most `horizon` steps before the deadline, and within the
+        given number of conflicts; under a minimise statement, keep the best plan found, SAT
+        only when it is proven best."""
         self.grow(horizon)
         assumptions = [(_external("query", t), t == horizon) for t in range(self.grounded + 1)]
         assumptions += [(_external("idle", t), t > horizon) for t in range(1, self.grounded + 1)]
@@ -411,35 +428,43 @@ class StepSolver:
         def on_model(model: clingo.Model) -> None:
             found.append(model.symbols(shown=True))
 
+        limits = self.ctl.configuration.solve
+        limits.solve_limit = "umax" if conflicts is None else str(conflicts)
         with self.ctl.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
             if not handle.wait(max(0.0, deadline - time.monotonic())):
                 handle.cancel()
             result = handle.get()
+        self.conflicts += int(self.ctl.statistics["solving"]["solvers"]["conflicts"])
         best = self._steps(found[-1], horizon) if found else None
         if result.unsatisfiable:
             return Outcome.UNSAT, None
-        if best is not None and not result.interrupted:
+        # A minimisation is proven once its search space is exhausted; a conflict limit
+        # stops it without an interruption.
+        done = result.exhausted if self.minimising else not result.interrupted
+        if best is not None and done:
             return Outcome.SAT, best
         return Outcome.UNKNOWN, best
 
-    def fewest_actions(self, horizon: int, deadline: float) -> tuple[Outcome, Steps | None]:
+    def fewest_actions(
+        self, horizon: int, deadline: float, conflicts: int
+    ) -> tuple[Outcome, Steps | None]:
         """Return the plan of `horizon` steps with the fewest actions (with costs: the least
         total cost, then the fewest actions), SAT when that is proven, or UNKNOWN and the best
-        plan found before the deadline.
+        plan found within the conflicts (or before the deadline).
 
-        Core-guided search (`usc`) proves it, often within a tenth of a second, but shows no
-        plan until then; so it gets the first half of the time, and branch-and-bound, which
-        finds fewer actions fast but rarely proves it, the rest."""
+        Core-guided search (`usc`) proves it, often within a few hundred conflicts, but shows
+        no plan until then; so it gets FEWEST_PROOF_SHARE of the conflicts, and
+        branch-and-bound, which finds fewer actions fast but rarely proves it, the rest."""
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
         solver = self.ctl.configuration.solver
         solver.opt_strategy = "usc"
-        now = time.monotonic()
-        outcome, steps = self.solve(horizon, now + (deadline - now) / 2)
+        proof = max(1, int(conflicts * FEWEST_PROOF_SHARE))
+        outcome, steps = self.solve(horizon, deadline, proof)
         if outcome is Outcome.UNKNOWN and time.monotonic() < deadline:
             solver.opt_strategy = "bb,hier"
-            outcome, steps = self.solve(horizon, deadline)
+            outcome, steps = self.solve(horizon, deadline, max(1, conflicts - proof))
         return outcome, steps
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
@@ -468,6 +493,11 @@ class StepSolver:
                 f"{len(applicable)} apply"
             )
         return applicable[0]
+
+
+def _least_fewest_conflicts(solver: StepSolver) -> int:
+    rules = solver.ctl.statistics["problem"]["lp"]["rules"]
+    return int(FEWEST_MIN_CONFLICTS * min(1.0, FEWEST_REFERENCE_RULES / max(rules, 1.0)))
 
 
 def _weight(steps: Steps, prepared: Prepared) -> tuple[int, int]:
@@ -502,8 +532,9 @@ class StepPlanner:
     that is smaller and so proves it) the problem counts as unsolvable.  A horizon that takes
     long while no plan is known yet gets interrupted and a longer one is tried for any plan,
     so a tight time limit may still give a plan (not proven optimal).  Minimising actions at
-    the optimal makespan gets `fewest_share` of the time spent so far (at least FEWEST_MIN_S;
-    none when 0) within the time limit; `stats.actions_minimal` says whether it finished.
+    the optimal makespan gets `fewest_share` of the conflicts the search met (at least
+    FEWEST_MIN_CONFLICTS; none when 0) within the time limit; `stats.actions_minimal` says
+    whether it finished.
     Core-guided optimisation (`usc`) proved the fewest actions on StackBlock-5 in 0.01-0.2 s
     where branch-and-bound took up to 5 s.  clasp's `tweety` configuration was about 10 %
     faster than `jumpy` and the default on the stacking fixtures, within the noise of a
@@ -587,10 +618,10 @@ class StepPlanner:
             fewest = self.sequential and search.optimal
             cost_minimal = False
             if steps is not None and search.optimal and not self.sequential and self.fewest_share:
-                budget = max(FEWEST_MIN_S, self.fewest_share * (time.monotonic() - start))
-                outcome, fewer = solver.fewest_actions(
-                    len(steps), min(deadline, time.monotonic() + budget)
+                budget = max(
+                    _least_fewest_conflicts(solver), int(self.fewest_share * solver.conflicts)
                 )
+                outcome, fewer = solver.fewest_actions(len(steps), deadline, budget)
                 if fewer is not None and _weight(fewer, prepared) <= _weight(steps, prepared):
                     steps = fewer
                 # With costs, the fewest actions come second: proven only with the cost.

@@ -1,4 +1,5 @@
 import dataclasses
+import os
 import subprocess
 import sys
 import time
@@ -248,3 +249,36 @@ def test_any_strips_domain_with_no_hands_is_planned_optimally():
     assert plan.makespan == 7 and plan.stats.makespan_optimal
     assert len(plan.actions) == 12 and plan.stats.actions_minimal
     assert any(len(step) > 1 for step in plan.steps)  # the trucks work at once
+
+
+def test_the_fewest_actions_are_claimed_only_when_proven_within_the_conflicts(monkeypatch):
+    # stack5_2piles: the makespan search's plan has 24 actions, the fewest at 15 steps are 21,
+    # and proving that takes core-guided search about a thousand conflicts.
+    problem = _problem("stack5_2piles.pddl")
+    plan = OptimalPlanner().solve_here(bimanual_domain(), problem, timeout=60)
+    assert (plan.makespan, len(plan.actions), plan.stats.actions_minimal) == (15, 21, True)
+    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 1)
+    cut = OptimalPlanner(fewest_share=1e-9).solve_here(bimanual_domain(), problem, timeout=60)
+    _check(problem, cut)
+    assert cut.makespan == 15 and cut.stats.makespan_optimal
+    assert not cut.stats.actions_minimal
+
+
+def test_the_same_task_gives_the_same_plan_whatever_the_string_hashing(tmp_path):
+    # Python hashes strings differently in every process; the plan must not follow (it did:
+    # StackBlock-5 seed 0 came back as three different plans of 12 steps under three seeds).
+    plans = set()
+    for seed in ("1", "2", "3"):
+        out = tmp_path / f"plan-{seed}.json"
+        subprocess.run(
+            [sys.executable, "-m", "llmmap.cli", "plan", "--task", "stackblock-5", "--seed", "0"]
+            + ["--json", str(out)],
+            env={**os.environ, "PYTHONHASHSEED": seed},
+            capture_output=True,
+            timeout=120,
+            check=True,
+        )
+        plans.add(
+            ParallelPlan.model_validate_json(out.read_text()).model_dump_json(exclude={"stats"})
+        )
+    assert len(plans) == 1
