@@ -609,7 +609,9 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
     radial /= np.linalg.norm(radial) or 1.0
     options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
     if hands.scene.object(name).kind != "block" and "banana" not in name:
-        options = [math.atan2(radial[1], radial[0]) + math.pi / 2]  # round: exactly across
+        # Round: the fingers close exactly across the line to the base (top_down(yaw) closes
+        # along (-sin yaw, cos yaw)), so that the lean about that axis is towards the base.
+        options = [math.atan2(radial[1], radial[0])]
     elif "banana" in name:
         options = options[::2]
     yaw = min(options, key=lambda y: abs(-math.sin(y) * radial[0] + math.cos(y) * radial[1]))

@@ -132,3 +132,21 @@ def test_a_grasp_out_of_reach_is_reported_missed_though_the_weld_would_hold():
     missed = [f for f in report.failures if "grasp of blue_block missed" in f]
     assert missed and missed[0].startswith("step 1 right:"), report.failures
     assert not report.success
+
+
+@pytest.mark.slow
+def test_an_apple_beside_the_arms_base_is_grasped_with_the_hand_leaning_towards_the_base():
+    # The apple stands 19 cm in front of the right arm's base: the hand leaned sideways (about
+    # a closing axis along the line to the base), fell 8 cm short and knocked it off the table.
+    plan = _plan(
+        "grasp left banana banana_spot left_area | "
+        "push right bowl bowl_spot right_area table_centre overlap_area",
+        "move_above left banana bowl banana_spot left_area overlap_area | "
+        "grasp right apple apple_spot right_area",
+        "place_in left banana bowl overlap_area",
+        "move_above right apple bowl apple_spot right_area overlap_area",
+        "place_in right apple bowl overlap_area",
+        "co_hold left right bowl table_centre overlap_area",
+        "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
+    )
+    _succeeds("servefruit", 12, plan)
