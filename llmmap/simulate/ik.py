@@ -227,6 +227,29 @@ class DualArmIK:
         theirs = np.vstack(others)
         return float(np.min(np.linalg.norm(mine[:, None, :] - theirs[None, :, :], axis=2)))
 
+    def self_clearance(self, hand: str, q: np.ndarray) -> float:
+        """The least distance (m; negative: through it) from the arm's forearm, at joints `q`,
+        to its own shoulder: physics keeps them apart, the IK does not."""
+        full = self.configuration.q.copy()
+        full[self.qpos_index[hand]] = q
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = full
+        mujoco.mj_kinematics(self.model, data)
+        return min(
+            mujoco.mj_geomDistance(self.model, data, a, b, SELF_DETECT, None)
+            for a in self._geoms_of(hand, SHOULDER)
+            for b in self._geoms_of(hand, FOREARM)
+        )
+
+    def _geoms_of(self, hand: str, links: tuple[str, ...]) -> list[int]:
+        m = self.model
+        return [
+            g
+            for g in range(m.ngeom)
+            if (m.geom_contype[g] or m.geom_conaffinity[g])
+            and m.body(m.geom_bodyid[g]).name in {f"{hand}/{link}" for link in links}
+        ]
+
     def link_points(self, hand: str, q: np.ndarray) -> np.ndarray:
         """Points along the arm's links, elbow to wrist, at joints `q`."""
         full = self.configuration.q.copy()
@@ -319,6 +342,11 @@ def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 LINKS = tuple(f"panda0_link{i}" for i in range(3, 8))  # elbow .. wrist flange
+# The elbow folded to its limit with the hand near the base brings the forearm onto the
+# shoulder link; distances are measured up to SELF_DETECT (m), beyond it counted as that.
+SHOULDER = ("panda0_link1",)
+FOREARM = ("panda0_link5", "panda0_link6")
+SELF_DETECT = 0.2
 
 
 def _link_points(model: mujoco.MjModel, data: mujoco.MjData, hand: str) -> np.ndarray:

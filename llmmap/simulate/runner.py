@@ -134,6 +134,7 @@ class Runner:
             reachable=lambda hand, pose: self.ik.reaches(
                 hand, pose, REACH_TOL / 2, REACH_ANGLE_TOL / 2
             ),
+            self_clearance=self._self_clearance,
             clearance=self._clearance,
             links_near=self._links_at,
         )
@@ -155,6 +156,10 @@ class Runner:
     def _clearance(self, hand: str, pose: Pose) -> float | None:
         q = self._solution(hand, pose)
         return None if q is None else self.ik.clearance(hand, q)
+
+    def _self_clearance(self, hand: str, pose: Pose) -> float | None:
+        q = self._solution(hand, pose)
+        return None if q is None else self.ik.self_clearance(hand, q)
 
     def _links_at(self, hand: str, pose: Pose) -> np.ndarray:
         q = self._solution(hand, pose)

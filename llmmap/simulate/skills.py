@@ -36,6 +36,13 @@ CUP_GRIP_BELOW_RIM = 0.045
 GRASP_TILT_NEAR = 0.22  # m from the arm's base: closer, the hand leans in a grasp ...
 GRASP_TILT = math.radians(20)  # ... by this much, or where the arm does not reach that:
 GRASP_TILTS_FURTHER = (math.radians(30), math.radians(40))
+# A little further out the IK may still point the hand down with the elbow folded to its
+# limit, the forearm through the arm's own shoulder (the IK knows nothing of that; physics
+# stops the forearm there and the hand comes down tilted and centimetres off).  Within this
+# distance of the base a grasp leans too where the forearm would come nearer the shoulder
+# than SELF_CLEAR.
+GRASP_TILT_CHECKED = 0.3
+SELF_CLEAR = 0.01
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -162,6 +169,8 @@ class Hands:
     wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
     # Whether the arm can bring its hand to a pose, solved offline (the IK's own check) ...
     reachable: Callable[[str, Pose], bool] = lambda _hand, _pose: True
+    # ... and how far its forearm is from its own shoulder there (None: it cannot get there).
+    self_clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
     # ... and how far from the other arms it is there (None: it cannot get there).
     clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
     # ... and how far its links (elbow to wrist) are from a store box there.
@@ -533,7 +542,7 @@ def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
     at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
-    if _beside_base(hands, hand, at):
+    if _beside_base(hands, hand, at) or _folds_onto_itself(hands, hand, Pose(at, rotation)):
         at, rotation = _tilted_grasp(hands, hand, name, at)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
@@ -597,6 +606,15 @@ def _grasp_from_side(hands: Hands, hand: str, name: str, grip: Pose, behind: Pos
 
 def _beside_base(hands: Hands, hand: str, at: np.ndarray) -> bool:
     return bool(np.linalg.norm(at[:2] - arm_base(hands.scene, hand)[:2]) < GRASP_TILT_NEAR)
+
+
+def _folds_onto_itself(hands: Hands, hand: str, pose: Pose) -> bool:
+    """Whether the arm brings its hand to `pose`, within GRASP_TILT_CHECKED of its base, only
+    with its forearm on its shoulder (or not at all)."""
+    if np.linalg.norm(pose.position[:2] - arm_base(hands.scene, hand)[:2]) >= GRASP_TILT_CHECKED:
+        return False
+    clearance = hands.self_clearance(hand, pose)
+    return clearance is None or clearance < SELF_CLEAR
 
 
 def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:

@@ -150,3 +150,22 @@ def test_an_apple_beside_the_arms_base_is_grasped_with_the_hand_leaning_towards_
         "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
     )
     _succeeds("servefruit", 12, plan)
+
+
+@pytest.mark.slow
+def test_an_apple_just_past_the_lean_distance_is_grasped_leaning_where_pointing_down_falls_short():
+    # The apple stands 23 cm from the left arm's base, just past where a grasp leans: the IK
+    # pointed the hand down with the elbow at its limit and the forearm through the shoulder,
+    # which physics stopped: the hand came down tilted, 4 cm off, and pushed the apple away.
+    plan = _plan(
+        "grasp left apple apple_spot left_area",
+        "move_above left apple bowl apple_spot left_area left_area",
+        "place_in left apple bowl left_area",
+        "grasp left banana banana_spot left_area",
+        "move_above left banana bowl banana_spot left_area left_area",
+        "place_in left banana bowl left_area",
+        "push left bowl bowl_spot left_area table_centre overlap_area",
+        "co_hold left right bowl table_centre overlap_area",
+        "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
+    )
+    _succeeds("servefruit", 13, plan)
