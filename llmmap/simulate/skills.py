@@ -42,6 +42,7 @@ GRASP_TILTS_FURTHER = (math.radians(30), math.radians(40))
 # distance of the base a grasp leans too where the forearm would come nearer the shoulder
 # than SELF_CLEAR.
 GRASP_TILT_CHECKED = 0.3
+LEANED = math.radians(10)  # a hand holding something this far from pointing down leans
 SELF_CLEAR = 0.01
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
@@ -327,6 +328,7 @@ class Hands:
                 quarter = self.yaw_near(hand, bottom, target_yaw + period, math.pi, held_now)
                 target_yaw = self.across_neighbour(hand, bottom, upright, (target_yaw, quarter))
             upright = rotation_about(np.array([0.0, 0.0, 1.0]), target_yaw) @ upright
+            upright = self.lean_that_reaches(hand, bottom, upright, period)
         # Travel just above what is in the way, whether the object is higher now or not.
         clear = max(bottom[2], self._highest_between(now.position, bottom, hold.obj))
         clear += TRAVEL_CLEARANCE
@@ -343,6 +345,31 @@ class Hands:
             ):
                 pose = self.hand_for_object(hand, Pose(position, heading))
                 yield self.move(hand, pose, speed, spills, heading_free=heading_free)
+
+    def lean_that_reaches(
+        self, hand: str, bottom: np.ndarray, upright: np.ndarray, period: float
+    ) -> np.ndarray:
+        """A hand that took the object leaning (beside its base: the fingertips towards the
+        base) holds it so wherever it brings it, and far out the arm does not reach that lean.
+        Of the object's heading `upright` at `bottom` and the others its shape allows (every
+        `period`), the one the arm reaches: the given one first, then those that lean the
+        fingertips the furthest away from the base."""
+        given = self.hand_for_object(hand, Pose(bottom, upright))
+        if given.rotation[2, 2] < -math.cos(LEANED) or self.reachable(hand, given):
+            return upright
+        outward = bottom[:2] - arm_base(self.scene, hand)[:2]
+        turns = [
+            rotation_about(np.array([0.0, 0.0, 1.0]), period * k) @ upright
+            for k in range(1, round(2 * math.pi / period))
+        ]
+        poses = [self.hand_for_object(hand, Pose(bottom, turned)) for turned in turns]
+        ranked = sorted(
+            zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], outward)
+        )
+        for turned, pose in ranked:
+            if self.reachable(hand, pose):
+                return turned
+        return upright
 
     def across_neighbour(
         self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaws: tuple[float, ...]

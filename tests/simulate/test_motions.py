@@ -169,3 +169,30 @@ def test_an_apple_just_past_the_lean_distance_is_grasped_leaning_where_pointing_
         "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
     )
     _succeeds("servefruit", 13, plan)
+
+
+@pytest.mark.slow
+def test_a_block_taken_leaning_beside_the_base_is_turned_so_the_arm_reaches_the_far_spot():
+    # The right hand takes the white block 15 cm from its base, leaning, and brings it 0.7 m
+    # across the table: leaning the same way there, the arm stopped 2.9 cm short.
+    plan = _plan(
+        "grasp left brown_block brown_block_spot left_area | "
+        "grasp right white_block white_block_spot right_area",
+        "move_to left brown_block brown_block_spot left_area tray left_area | "
+        "move_to right white_block white_block_spot right_area purple_block_spot overlap_area",
+        "release left brown_block tray left_area | "
+        "release right white_block purple_block_spot overlap_area",
+        "grasp left white_block purple_block_spot overlap_area",
+        "move_to left white_block purple_block_spot overlap_area tray left_area",
+        "release left white_block tray left_area",
+        "grasp left orange_block orange_block_spot left_area",
+        "move_above left orange_block white_block orange_block_spot left_area left_area",
+        "place left orange_block white_block left_area",
+        "grasp left purple_block purple_block_spot overlap_area",
+        "move_above left purple_block orange_block purple_block_spot overlap_area left_area",
+        "place left purple_block orange_block left_area",
+        "grasp left yellow_block yellow_block_spot left_area",
+        "move_above left yellow_block brown_block yellow_block_spot left_area left_area",
+        "place left yellow_block brown_block left_area",
+    )
+    _succeeds("stackblock-5", 6, plan)
