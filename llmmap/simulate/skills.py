@@ -36,6 +36,14 @@ CUP_GRIP_BELOW_RIM = 0.045
 GRASP_TILT_NEAR = 0.22  # m from the arm's base: closer, the hand leans in a grasp ...
 GRASP_TILT = math.radians(20)  # ... by this much, or where the arm does not reach that:
 GRASP_TILTS_FURTHER = (math.radians(30), math.radians(40))
+# A little further out the IK may still point the hand down with the elbow folded to its
+# limit, the forearm through the arm's own shoulder (the IK knows nothing of that; physics
+# stops the forearm there and the hand comes down tilted and centimetres off).  Within this
+# distance of the base a grasp leans too where the forearm would come nearer the shoulder
+# than SELF_CLEAR.
+GRASP_TILT_CHECKED = 0.3
+LEANED = math.radians(10)  # a hand holding something this far from pointing down leans
+SELF_CLEAR = 0.01
 APPROACH = 0.08  # hand above its grasp pose before going down
 TRAVEL_CLEARANCE = 0.03  # a carried object's bottom above anything it passes over
 HOVER = 0.025  # a carried object's bottom above the surface it is brought to
@@ -162,6 +170,8 @@ class Hands:
     wrist: Callable[[str], float] = lambda _hand: 0.0  # the IK's last wrist joint angle
     # Whether the arm can bring its hand to a pose, solved offline (the IK's own check) ...
     reachable: Callable[[str, Pose], bool] = lambda _hand, _pose: True
+    # ... and how far its forearm is from its own shoulder there (None: it cannot get there).
+    self_clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
     # ... and how far from the other arms it is there (None: it cannot get there).
     clearance: Callable[[str, Pose], float | None] = lambda _hand, _pose: 1.0
     # ... and how far its links (elbow to wrist) are from a store box there.
@@ -318,6 +328,7 @@ class Hands:
                 quarter = self.yaw_near(hand, bottom, target_yaw + period, math.pi, held_now)
                 target_yaw = self.across_neighbour(hand, bottom, upright, (target_yaw, quarter))
             upright = rotation_about(np.array([0.0, 0.0, 1.0]), target_yaw) @ upright
+            upright = self.lean_that_reaches(hand, bottom, upright, period)
         # Travel just above what is in the way, whether the object is higher now or not.
         clear = max(bottom[2], self._highest_between(now.position, bottom, hold.obj))
         clear += TRAVEL_CLEARANCE
@@ -334,6 +345,31 @@ class Hands:
             ):
                 pose = self.hand_for_object(hand, Pose(position, heading))
                 yield self.move(hand, pose, speed, spills, heading_free=heading_free)
+
+    def lean_that_reaches(
+        self, hand: str, bottom: np.ndarray, upright: np.ndarray, period: float
+    ) -> np.ndarray:
+        """A hand that took the object leaning (beside its base: the fingertips towards the
+        base) holds it so wherever it brings it, and far out the arm does not reach that lean.
+        Of the object's heading `upright` at `bottom` and the others its shape allows (every
+        `period`), the one the arm reaches: the given one first, then those that lean the
+        fingertips the furthest away from the base."""
+        given = self.hand_for_object(hand, Pose(bottom, upright))
+        if given.rotation[2, 2] < -math.cos(LEANED) or self.reachable(hand, given):
+            return upright
+        outward = bottom[:2] - arm_base(self.scene, hand)[:2]
+        turns = [
+            rotation_about(np.array([0.0, 0.0, 1.0]), period * k) @ upright
+            for k in range(1, round(2 * math.pi / period))
+        ]
+        poses = [self.hand_for_object(hand, Pose(bottom, turned)) for turned in turns]
+        ranked = sorted(
+            zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], outward)
+        )
+        for turned, pose in ranked:
+            if self.reachable(hand, pose):
+                return turned
+        return upright
 
     def across_neighbour(
         self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaws: tuple[float, ...]
@@ -533,7 +569,7 @@ def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
     at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
-    if _beside_base(hands, hand, at):
+    if _beside_base(hands, hand, at) or _folds_onto_itself(hands, hand, Pose(at, rotation)):
         at, rotation = _tilted_grasp(hands, hand, name, at)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
@@ -599,6 +635,15 @@ def _beside_base(hands: Hands, hand: str, at: np.ndarray) -> bool:
     return bool(np.linalg.norm(at[:2] - arm_base(hands.scene, hand)[:2]) < GRASP_TILT_NEAR)
 
 
+def _folds_onto_itself(hands: Hands, hand: str, pose: Pose) -> bool:
+    """Whether the arm brings its hand to `pose`, within GRASP_TILT_CHECKED of its base, only
+    with its forearm on its shoulder (or not at all)."""
+    if np.linalg.norm(pose.position[:2] - arm_base(hands.scene, hand)[:2]) >= GRASP_TILT_CHECKED:
+        return False
+    clearance = hands.self_clearance(hand, pose)
+    return clearance is None or clearance < SELF_CLEAR
+
+
 def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:
     """Close to its base the Panda cannot point its hand straight down (its elbow would have
     to fold past its limit): the hand leans GRASP_TILT about the closing axis, its wrist away
@@ -609,7 +654,9 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
     radial /= np.linalg.norm(radial) or 1.0
     options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
     if hands.scene.object(name).kind != "block" and "banana" not in name:
-        options = [math.atan2(radial[1], radial[0]) + math.pi / 2]  # round: exactly across
+        # Round: the fingers close exactly across the line to the base (top_down(yaw) closes
+        # along (-sin yaw, cos yaw)), so that the lean about that axis is towards the base.
+        options = [math.atan2(radial[1], radial[0])]
     elif "banana" in name:
         options = options[::2]
     yaw = min(options, key=lambda y: abs(-math.sin(y) * radial[0] + math.cos(y) * radial[1]))

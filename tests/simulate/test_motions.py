@@ -132,3 +132,67 @@ def test_a_grasp_out_of_reach_is_reported_missed_though_the_weld_would_hold():
     missed = [f for f in report.failures if "grasp of blue_block missed" in f]
     assert missed and missed[0].startswith("step 1 right:"), report.failures
     assert not report.success
+
+
+@pytest.mark.slow
+def test_an_apple_beside_the_arms_base_is_grasped_with_the_hand_leaning_towards_the_base():
+    # The apple stands 19 cm in front of the right arm's base: the hand leaned sideways (about
+    # a closing axis along the line to the base), fell 8 cm short and knocked it off the table.
+    plan = _plan(
+        "grasp left banana banana_spot left_area | "
+        "push right bowl bowl_spot right_area table_centre overlap_area",
+        "move_above left banana bowl banana_spot left_area overlap_area | "
+        "grasp right apple apple_spot right_area",
+        "place_in left banana bowl overlap_area",
+        "move_above right apple bowl apple_spot right_area overlap_area",
+        "place_in right apple bowl overlap_area",
+        "co_hold left right bowl table_centre overlap_area",
+        "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
+    )
+    _succeeds("servefruit", 12, plan)
+
+
+@pytest.mark.slow
+def test_an_apple_just_past_the_lean_distance_is_grasped_leaning_where_pointing_down_falls_short():
+    # The apple stands 23 cm from the left arm's base, just past where a grasp leans: the IK
+    # pointed the hand down with the elbow at its limit and the forearm through the shoulder,
+    # which physics stopped: the hand came down tilted, 4 cm off, and pushed the apple away.
+    plan = _plan(
+        "grasp left apple apple_spot left_area",
+        "move_above left apple bowl apple_spot left_area left_area",
+        "place_in left apple bowl left_area",
+        "grasp left banana banana_spot left_area",
+        "move_above left banana bowl banana_spot left_area left_area",
+        "place_in left banana bowl left_area",
+        "push left bowl bowl_spot left_area table_centre overlap_area",
+        "co_hold left right bowl table_centre overlap_area",
+        "co_move_to left right bowl table_centre overlap_area serve_point overlap_area",
+    )
+    _succeeds("servefruit", 13, plan)
+
+
+@pytest.mark.slow
+def test_a_block_taken_leaning_beside_the_base_is_turned_so_the_arm_reaches_the_far_spot():
+    # The right hand takes the white block 15 cm from its base, leaning, and brings it 0.7 m
+    # across the table: leaning the same way there, the arm stopped 2.9 cm short.
+    plan = _plan(
+        "grasp left brown_block brown_block_spot left_area | "
+        "grasp right white_block white_block_spot right_area",
+        "move_to left brown_block brown_block_spot left_area tray left_area | "
+        "move_to right white_block white_block_spot right_area purple_block_spot overlap_area",
+        "release left brown_block tray left_area | "
+        "release right white_block purple_block_spot overlap_area",
+        "grasp left white_block purple_block_spot overlap_area",
+        "move_to left white_block purple_block_spot overlap_area tray left_area",
+        "release left white_block tray left_area",
+        "grasp left orange_block orange_block_spot left_area",
+        "move_above left orange_block white_block orange_block_spot left_area left_area",
+        "place left orange_block white_block left_area",
+        "grasp left purple_block purple_block_spot overlap_area",
+        "move_above left purple_block orange_block purple_block_spot overlap_area left_area",
+        "place left purple_block orange_block left_area",
+        "grasp left yellow_block yellow_block_spot left_area",
+        "move_above left yellow_block brown_block yellow_block_spot left_area left_area",
+        "place left yellow_block brown_block left_area",
+    )
+    _succeeds("stackblock-5", 6, plan)
