@@ -54,6 +54,7 @@ FINGER_DEPTH = 0.022  # a finger's size along a push
 PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
 PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
 PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
+SERVED_NEAR = 0.05  # a held object's middle this near a serve point is being served
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 OVER_IT = 0.02  # a held object this near (sideways) where it is let go is above it
 NEIGHBOUR_NEAR = 0.15  # an object this near (m, sideways) a goal stands beside it ...
@@ -90,6 +91,7 @@ CO_HOLD_SQUEEZE = 0.012  # ... by this much
 # height, so that the level hand stays below the rim.
 SIDE_GRIP_PAST = 0.01
 SIDE_GRIP_HEIGHT = 0.45
+LINKS_OVER_TABLE = 0.03  # m: the lowest of the arm's link origins above the table top
 SIDE_GRIP_TURNS = tuple(math.radians(a) for a in (0, 30, -30, 60, -60, 90, -90))
 
 
@@ -561,7 +563,8 @@ def _leaned(hands: Hands, hand: str, upright: np.ndarray, at: np.ndarray) -> np.
 def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
     """The level hand's grasp pose and the pose APPROACH behind it, pointing away from the
     arm's base through the cup's axis (or turned from that), the fingers across it at its
-    middle; None when the arm reaches not all of these and the lift after with any of them."""
+    middle; None when the arm reaches not all of these and the lift after with any of them,
+    or reaches one only with its wrist down at the table."""
     obj = hands.object_pose(name)
     shape = hands.world.shapes[name]
     radial = obj.position[:2] - arm_base(hands.scene, hand)[:2]
@@ -577,9 +580,20 @@ def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
             rotation = np.column_stack([np.cross(closing, d), closing, d])
             grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
             lifted = Pose(at + [0, 0, LIFT_AFTER], rotation)
-            if all(hands.reachable(hand, pose) for pose in (grip, behind, lifted)):
+            poses = (grip, behind, lifted)
+            if all(hands.reachable(hand, p) and _links_over_table(hands, hand, p) for p in poses):
                 return grip, behind
     return None
+
+
+def _links_over_table(hands: Hands, hand: str, pose: Pose) -> bool:
+    """Whether the arm's links (elbow to wrist) stay over the table with its hand at `pose`.
+    A level hand low over the table, rolled one way about its axis, has its wrist below the
+    table top (the Panda's wrist sits 9 cm off the hand's axis): the table stops the arm,
+    and it strays from its way (servewater 8: into the cup it was to grasp; 13 and 17: the
+    fingers stayed 10 cm over their grasp)."""
+    links = hands.links_near(hand, pose)
+    return not len(links) or links[:, 2].min() >= hands.scene.table.height + LINKS_OVER_TABLE
 
 
 def _grasp_from_side(hands: Hands, hand: str, name: str, grip: Pose, behind: Pose) -> Skill:
@@ -982,6 +996,8 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         return
     if hands.holds[hand] is not None:
         held = hands.reference_object(hand)
+        if _serving(hands, hands.holds[hand].obj, held):
+            return  # held out to the human: parked, it would be taken back (servewater 8)
         base = arm_base(hands.scene, hand)
         # In front of its own base, well clear of the middle where the other hand works.
         park = np.array(
@@ -994,6 +1010,17 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
+
+
+def _serving(hands: Hands, name: str, bottom: np.ndarray) -> bool:
+    """Whether a held object (its bottom at `bottom`) is held out at a serve point."""
+    middle = bottom + [0, 0, hands.world.shapes[name].height / 2]
+    return any(
+        point.kind == PointKind.SERVE
+        and np.linalg.norm(middle - [point.position.x, point.position.y, point.position.z])
+        < SERVED_NEAR
+        for point in hands.scene.points
+    )
 
 
 # ---- which motion an action is ------------------------------------------------------------
