@@ -79,7 +79,10 @@ POUR_STAGES = (
 )
 POUR_ARC_STEP = math.radians(10)
 POUR_HOLD_S = 3.0  # tipped, while the beads run out
-POUR_BACK_S = 1.5  # tipping back
+# Tipping back: tipped back faster, the differential IK let the arm's redundant joints drift
+# (the shoulder turned 1.2 rad and the upper arm back as much) into a pose that brought the
+# base's shoulder housing round onto a cup beside the base (servewater 3).
+POUR_BACK_S = 3.0
 POUR_LIP_SHORT = 0.015  # the lip this far short of the target's middle, on the base's side
 POUR_ABOVE = 0.02  # the pouring cup's bottom above the target's rim, before tipping
 POUR_LIP = 0.012  # the tipped cup's lip above the target's rim

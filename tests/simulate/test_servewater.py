@@ -62,3 +62,26 @@ def test_a_cup_grasped_from_the_side_is_filled_and_served_without_the_arms_touch
     assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE
     # Grasped from the side, the cup stayed upright in the hand all the way to the human.
     assert judge.tilt(runner.world, target) < judge.TOPPLE_ANGLE
+
+
+@pytest.mark.slow
+def test_a_cup_stored_beside_the_arms_base_stays_on_the_store_point():
+    # servewater 3: the store box stands 14 cm in front of the left arm's base.  Tipped back
+    # quickly after the pour, the arm's redundant joints drifted until its shoulder housing
+    # came round onto the stored cup and pushed it 5.6 cm off the store point.
+    plan = _plan(
+        "grasp right blue_cup blue_cup_spot right_area",
+        "move_to right blue_cup blue_cup_spot right_area handover_1 overlap_area",
+        "release right blue_cup handover_1 overlap_area",
+        "grasp left blue_cup handover_1 overlap_area",
+        "move_to left blue_cup handover_1 overlap_area store_point left_area",
+        "pour left blue_cup yellow_cup left_area",
+        "release left blue_cup store_point left_area",
+        "grasp left yellow_cup yellow_cup_spot left_area",
+        "move_to left yellow_cup yellow_cup_spot left_area serve_point left_area",
+    )
+    task, runner, judge = _succeeds("servewater", 3, plan)
+    stored = runner.world.pose("blue_cup")[0]
+    store = task.scene.point("store_point").position
+    assert abs(stored[0] - store.x) < judge.POINT_TOL and abs(stored[1] - store.y) < judge.POINT_TOL
+    assert judge.tilt(runner.world, "blue_cup") < judge.TOPPLE_ANGLE
