@@ -23,7 +23,7 @@ from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base, outward
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -210,9 +210,12 @@ class Hands:
         p = scene_point.position
         return np.array([p.x, p.y, p.z]), scene_point.kind != PointKind.SERVE
 
-    def free_slot(self, point: np.ndarray, moving: str) -> np.ndarray:
+    def free_slot(self, point: np.ndarray, moving: str, hand: str) -> np.ndarray:
         """The point itself, or beside it when something already rests there (on the same
-        surface: a cup on the table beside the store box is not on the box's top)."""
+        surface: a cup on the table beside the store box is not on the box's top).  Beside a
+        point in another arm's half of the table, first on the side of the hand's own arm:
+        further on, the slot is among the other arm's things (a right hand putting a block
+        left of one at y 0.16 put it 7 cm from a third, and its fingers touched them)."""
         others = [
             self.world.pose(o.name)[0][:2]
             for o in self.scene.objects
@@ -220,8 +223,12 @@ class Hands:
             and not self.is_held(o.name)
             and abs(self.world.pose(o.name)[0][2] - point[2]) < SAME_SURFACE
         ]
+        mounts = [h.mount.y for h in self.scene.robot_cell.hands]
+        middle = (max(mounts) + min(mounts)) / 2
+        across = (point[1] - middle) * outward(self.scene, hand) < 0
+        own_side = outward(self.scene, hand) if across else 1.0
         for k in range(7):
-            offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1)
+            offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1) * own_side
             spot = point + np.array([0.0, offset, 0.0])
             if all(np.linalg.norm(spot[:2] - o) >= SLOT_GAP * 0.9 for o in others):
                 return spot
@@ -678,7 +685,7 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
 def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     surface, rests = hands.point_surface(point)
     if rests:
-        bottom = hands.free_slot(surface, name) + [0, 0, HOVER]
+        bottom = hands.free_slot(surface, name, hand) + [0, 0, HOVER]
     else:  # held out in the air, e.g. served: the object's middle at the point
         bottom = surface - [0, 0, hands.world.shapes[name].height / 2]
     yield from hands.carry(hand, bottom)
