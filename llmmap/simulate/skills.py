@@ -514,7 +514,7 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
     rotation = hands.world.pose(name)[1]
     heading = math.atan2(rotation[1, 0], rotation[0, 0])
     if obj.kind == "block":
-        return hands.yaw_near(hand, at, heading, math.pi / 2)
+        return _block_yaw(hands, hand, name, at, heading)
     if "banana" in name:  # lying along its x axis: fingers close along its y axis
         return hands.yaw_near(hand, at, heading)
     return _clear_yaw(hands, hand, name, at)
@@ -522,6 +522,19 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
 
 FINGER_SPAN = 0.06  # from the site to the outside of a finger, opened, along the closing axis
 YAW_CHOICES = 12  # round objects: closing directions tried, every 15 degrees
+
+
+def _block_yaw(hands: Hands, hand: str, name: str, at: np.ndarray, heading: float) -> float:
+    """Of a block's two pairs of faces, the one the wrist reaches most easily, unless its
+    opened fingers would come down on a neighbour the other pair keeps them clear of (a
+    block put down 7.5 cm beside another, taken across the line to it, had a finger land on
+    the other)."""
+    easy = hands.yaw_near(hand, at, heading, math.pi / 2)
+    across = hands.yaw_near(hand, at, easy + math.pi / 2)
+    clearances = [_finger_clearance(hands, name, at, yaw) for yaw in (easy, across)]
+    if clearances[0] < min(max(clearances), 0.02) - 0.01:
+        return across
+    return easy
 
 
 def _clear_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:

@@ -54,3 +54,34 @@ def test_a_right_hand_puts_a_block_beside_one_in_the_middle_on_its_own_side():
         "move_above left yellow_block brown_block yellow_block_spot left_area left_area",
         "place left yellow_block brown_block left_area",
     )
+
+
+@pytest.mark.slow
+def test_a_block_beside_another_is_taken_across_the_faces_that_keep_the_fingers_off_it():
+    # The right hand puts the black block 7.5 cm beside the yellow one; the left hand took it
+    # across the line to the yellow block, an opened finger on the yellow block for 18 ticks.
+    _without_contact(
+        "stackblock-5",
+        8,
+        "grasp right black_block black_block_spot right_area",
+        "move_to right black_block black_block_spot right_area yellow_block_spot overlap_area",
+        "release right black_block yellow_block_spot overlap_area",
+        "grasp left black_block yellow_block_spot overlap_area | "
+        "grasp right blue_block blue_block_spot right_area",
+        "move_to left black_block yellow_block_spot overlap_area tray left_area | "
+        "move_to right blue_block blue_block_spot right_area handover_2 overlap_area",
+        "release left black_block tray left_area | "
+        "release right blue_block handover_2 overlap_area",
+        "grasp left blue_block handover_2 overlap_area",
+        "move_above left blue_block black_block handover_2 overlap_area left_area",
+        "place left blue_block black_block left_area",
+        "grasp left orange_block orange_block_spot left_area",
+        "move_above left orange_block blue_block orange_block_spot left_area left_area",
+        "place left orange_block blue_block left_area",
+        "grasp left yellow_block yellow_block_spot overlap_area",
+        "move_above left yellow_block orange_block yellow_block_spot overlap_area left_area",
+        "place left yellow_block orange_block left_area",
+        "grasp left white_block white_block_spot left_area",
+        "move_above left white_block yellow_block white_block_spot left_area left_area",
+        "place left white_block yellow_block left_area",
+    )
