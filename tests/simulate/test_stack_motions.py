@@ -29,37 +29,12 @@ def _without_contact(family: str, seed: int, *steps: str) -> None:
 
 
 @pytest.mark.slow
-def test_a_right_hand_puts_a_block_beside_one_in_the_middle_on_its_own_side():
-    # The purple block still stands at its spot (0.655, 0.186) when the right hand brings the
-    # white block there: put beside it on the left it was out of the right arm's reach.
-    _without_contact(
-        "stackblock-5",
-        6,
-        "grasp left brown_block brown_block_spot left_area | "
-        "grasp right white_block white_block_spot right_area",
-        "move_to left brown_block brown_block_spot left_area tray left_area | "
-        "move_to right white_block white_block_spot right_area purple_block_spot overlap_area",
-        "release left brown_block tray left_area | "
-        "release right white_block purple_block_spot overlap_area",
-        "grasp left white_block purple_block_spot overlap_area",
-        "move_to left white_block purple_block_spot overlap_area tray left_area",
-        "release left white_block tray left_area",
-        "grasp left orange_block orange_block_spot left_area",
-        "move_above left orange_block white_block orange_block_spot left_area left_area",
-        "place left orange_block white_block left_area",
-        "grasp left purple_block purple_block_spot overlap_area",
-        "move_above left purple_block orange_block purple_block_spot overlap_area left_area",
-        "place left purple_block orange_block left_area",
-        "grasp left yellow_block yellow_block_spot left_area",
-        "move_above left yellow_block brown_block yellow_block_spot left_area left_area",
-        "place left yellow_block brown_block left_area",
-    )
-
-
-@pytest.mark.slow
-def test_a_block_beside_another_is_taken_across_the_faces_that_keep_the_fingers_off_it():
-    # The right hand puts the black block 7.5 cm beside the yellow one; the left hand took it
-    # across the line to the yellow block, an opened finger on the yellow block for 18 ticks.
+def test_a_block_put_beside_another_in_the_middle_is_put_and_taken_without_touching_it():
+    # The yellow block still stands at its spot (0.566, 0.161) when the right hand brings the
+    # black block there: put beside it on the left, 7 cm from the white block too, the right
+    # hand touched them; put on the right, the left hand took it across the line to the
+    # yellow block, an opened finger on that (18 ticks).  (Seed 6's plan, where the
+    # white block went left of the purple one, is replayed in test_motions.py.)
     _without_contact(
         "stackblock-5",
         8,
