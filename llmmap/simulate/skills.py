@@ -23,7 +23,7 @@ from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base
+from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base, outward
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -215,9 +215,12 @@ class Hands:
         p = scene_point.position
         return np.array([p.x, p.y, p.z]), scene_point.kind != PointKind.SERVE
 
-    def free_slot(self, point: np.ndarray, moving: str) -> np.ndarray:
+    def free_slot(self, point: np.ndarray, moving: str, hand: str) -> np.ndarray:
         """The point itself, or beside it when something already rests there (on the same
-        surface: a cup on the table beside the store box is not on the box's top)."""
+        surface: a cup on the table beside the store box is not on the box's top).  Beside a
+        point in another arm's half of the table, first on the side of the hand's own arm:
+        further on, the slot is among the other arm's things (a right hand putting a block
+        left of one at y 0.16 put it 7 cm from a third, and its fingers touched them)."""
         others = [
             self.world.pose(o.name)[0][:2]
             for o in self.scene.objects
@@ -225,8 +228,12 @@ class Hands:
             and not self.is_held(o.name)
             and abs(self.world.pose(o.name)[0][2] - point[2]) < SAME_SURFACE
         ]
+        mounts = [h.mount.y for h in self.scene.robot_cell.hands]
+        middle = (max(mounts) + min(mounts)) / 2
+        across = (point[1] - middle) * outward(self.scene, hand) < 0
+        own_side = outward(self.scene, hand) if across else 1.0
         for k in range(7):
-            offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1)
+            offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1) * own_side
             spot = point + np.array([0.0, offset, 0.0])
             if all(np.linalg.norm(spot[:2] - o) >= SLOT_GAP * 0.9 for o in others):
                 return spot
@@ -512,7 +519,7 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
     rotation = hands.world.pose(name)[1]
     heading = math.atan2(rotation[1, 0], rotation[0, 0])
     if obj.kind == "block":
-        return hands.yaw_near(hand, at, heading, math.pi / 2)
+        return _block_yaw(hands, hand, name, at, heading)
     if "banana" in name:  # lying along its x axis: fingers close along its y axis
         return hands.yaw_near(hand, at, heading)
     return _clear_yaw(hands, hand, name, at)
@@ -520,6 +527,19 @@ def _grasp_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
 
 FINGER_SPAN = 0.06  # from the site to the outside of a finger, opened, along the closing axis
 YAW_CHOICES = 12  # round objects: closing directions tried, every 15 degrees
+
+
+def _block_yaw(hands: Hands, hand: str, name: str, at: np.ndarray, heading: float) -> float:
+    """Of a block's two pairs of faces, the one the wrist reaches most easily, unless its
+    opened fingers would come down on a neighbour the other pair keeps them clear of (a
+    block put down 7.5 cm beside another, taken across the line to it, had a finger land on
+    the other)."""
+    easy = hands.yaw_near(hand, at, heading, math.pi / 2)
+    across = hands.yaw_near(hand, at, easy + math.pi / 2)
+    clearances = [_finger_clearance(hands, name, at, yaw) for yaw in (easy, across)]
+    if clearances[0] < min(max(clearances), 0.02) - 0.01:
+        return across
+    return easy
 
 
 def _clear_yaw(hands: Hands, hand: str, name: str, at: np.ndarray) -> float:
@@ -695,7 +715,7 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
 def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     surface, rests = hands.point_surface(point)
     if rests:
-        bottom = hands.free_slot(surface, name) + [0, 0, HOVER]
+        bottom = hands.free_slot(surface, name, hand) + [0, 0, HOVER]
     else:  # held out in the air, e.g. served: the object's middle at the point
         bottom = surface - [0, 0, hands.world.shapes[name].height / 2]
     yield from hands.carry(hand, bottom)
