@@ -620,9 +620,39 @@ def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
             grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
             lifted = Pose(at + [0, 0, LIFT_AFTER], rotation)
             poses = (grip, behind, lifted)
-            if all(hands.reachable(hand, p) and _links_over_table(hands, hand, p) for p in poses):
+            if all(
+                hands.reachable(hand, p) and _links_over_table(hands, hand, p) for p in poses
+            ) and _side_way_clear(hands, hand, name, grip, behind):
                 return grip, behind
     return None
+
+
+SIDE_WAY_CLEAR = 0.05  # m from the level hand's axis (and its arm's links) to another object
+HAND_BEHIND_SITE = 0.15  # m: the hand and the wrist's link behind the site, along its axis
+
+
+def _side_way_clear(hands: Hands, hand: str, name: str, grip: Pose, behind: Pose) -> bool:
+    """Whether the level hand coming in from `behind` to `grip`, with the hand and wrist
+    behind its site and the arm's links there, keeps SIDE_WAY_CLEAR from every other object
+    standing on the table (servewater 1: coming straight from the base to a cup at one
+    handover point, the hand swept the cup at the other one off the table)."""
+    axis = grip.rotation[:, 2]
+    points = [
+        grip.position + (behind.position - grip.position) * s - axis * back
+        for s in (0.0, 0.5, 1.0)
+        for back in (0.0, HAND_BEHIND_SITE / 2, HAND_BEHIND_SITE)
+    ]
+    points += [*hands.links_near(hand, grip), *hands.links_near(hand, behind)]
+    for obj in hands.scene.objects:
+        if obj.name == name or hands.is_held(obj.name):
+            continue
+        at = hands.world.pose(obj.name)[0]
+        reach = hands.world.shapes[obj.name].radius + SIDE_WAY_CLEAR
+        top = hands.top(obj.name) + SIDE_WAY_CLEAR
+        for point in points:
+            if point[2] < top and np.linalg.norm(point[:2] - at[:2]) < reach:
+                return False
+    return True
 
 
 def _links_over_table(hands: Hands, hand: str, pose: Pose) -> bool:
