@@ -32,6 +32,7 @@ from llmmap.simulate.skills import (
     WaitFor,
     arguments_fit,
     idle,
+    kept_for_pour,
     objects_of,
     side_grasps,
     skill_for,
@@ -140,6 +141,7 @@ class Runner:
         )
         self._solutions: dict[tuple[str, bytes], np.ndarray | None] = {}
         self.side_grasps: frozenset[tuple[int, str]] = frozenset()  # (step, hand), from the plan
+        self.kept_for_pour: frozenset[tuple[int, str]] = frozenset()  # (step, hand), the same
         self.owner = self._geom_owners()
         self.time_s = 0.0
         self.done: dict[str, bool] = {}  # per hand: its part of the step under way is done
@@ -264,6 +266,9 @@ class Runner:
         for hand in self.hands_order:
             if hand not in skills:
                 used = frozenset(o for a in actions for o in objects_of(a))
+                hold = self.hands.holds[hand]
+                if hold is not None and (t, hand) in self.kept_for_pour:
+                    used |= {hold.obj}  # held still: the other hand pours into it later
                 skills[hand] = idle(self.hands, hand, self.rest[hand], used)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
@@ -503,6 +508,7 @@ def _run(
 ) -> SimReport:
     runner.settle(SETTLE_AT_START_S, tick)
     runner.side_grasps = side_grasps(plan)
+    runner.kept_for_pour = kept_for_pour(plan)
     steps, failures = [], []
     dropped: set[str] = set()
     for t, actions in enumerate(plan.steps):

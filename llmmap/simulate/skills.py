@@ -1083,6 +1083,10 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         park = np.array(
             [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
         )
+        if hands.holds[hand].side:
+            park = _side_park(hands, hand, park)
+        if _across_other_hand(hands, hand, held, park):
+            return  # crossed with the other hand: the way to the park runs through it
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
@@ -1090,6 +1094,37 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
+
+
+# A cup held from the side is parked lower, or further out, where the level hand (pointing
+# away from the base) does not reach the park (servewater 1: 3 to 5 cm short of it).
+SIDE_PARK_LOWER = (0.0, 0.06, 0.1)
+SIDE_PARK_FURTHER = (0.0, 0.1)
+
+
+def _side_park(hands: Hands, hand: str, park: np.ndarray) -> np.ndarray:
+    """Of the parks near `park` for the cup the hand holds level, the first the arm reaches,
+    with the hand turned as a carry there turns it."""
+    base = arm_base(hands.scene, hand)
+    now = hands.object_pose(hands.holds[hand].obj)
+    for further in SIDE_PARK_FURTHER:
+        for lower in SIDE_PARK_LOWER:
+            at = park + [further, 0.0, -lower]
+            turn = _wrapped(_azimuth(at[:2] - base[:2]) - _azimuth(now.position[:2] - base[:2]))
+            upright = rotation_about(np.array([0.0, 0.0, 1.0]), turn) @ _upright(now.rotation)
+            if hands.reachable(hand, hands.hand_for_object(hand, Pose(at, upright))):
+                return at
+    return park
+
+
+def _across_other_hand(hands: Hands, hand: str, held: np.ndarray, park: np.ndarray) -> bool:
+    """Whether another hand is between the held object and its park, sideways (y): the hands
+    are crossed, e.g. each took a cup at the handover point on the other's side (servewater
+    1: parked, the left hand's cup went through the right hand)."""
+    low, high = sorted((held[1], park[1]))
+    return any(
+        low < pose.position[1] < high for other, pose in hands.reference.items() if other != hand
+    )
 
 
 def _serving(hands: Hands, name: str, bottom: np.ndarray) -> bool:
@@ -1186,6 +1221,26 @@ def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
             for later in plan.steps[t + 1 :]:
                 if any(a.action == "pour" and a.args[2] == cup for a in later):
                     found.add((t, hand))
+                    break
+                if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
+                    break  # this hand lets it go first
+    return frozenset(found)
+
+
+def kept_for_pour(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The steps (step, hand) in which a hand idles holding a cup that the other hand pours
+    into in a later step, before this hand lets it go: it holds the cup still where the plan
+    has it rather than parking it in front of its own base, from where it would have to come
+    back across the other arm, or be poured into out of that arm's reach (servewater 1)."""
+    found = set()
+    for t, step in enumerate(plan.steps):
+        for action in step:
+            if action.action != "grasp":
+                continue
+            hand, cup = action.hands[0], action.args[1]
+            for u, later in enumerate(plan.steps[t + 1 :], start=t + 1):
+                if any(a.action == "pour" and a.args[2] == cup for a in later):
+                    found |= {(k, hand) for k in range(t + 1, u)}
                     break
                 if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
                     break  # this hand lets it go first

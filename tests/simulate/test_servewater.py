@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from llmmap.tasks.registry import generate
 from tests.simulate.test_motions import _plan, _succeeds
 
 # Both hands grasp a cup at once and meet at the handover points; one pours into the cup the
@@ -85,3 +86,37 @@ def test_a_cup_stored_beside_the_arms_base_stays_on_the_store_point():
     store = task.scene.point("store_point").position
     assert abs(stored[0] - store.x) < judge.POINT_TOL and abs(stored[1] - store.y) < judge.POINT_TOL
     assert judge.tilt(runner.world, "blue_cup") < judge.TOPPLE_ANGLE
+
+
+@pytest.mark.slow
+def test_a_cup_grasped_between_the_handover_points_leaves_the_other_standing_and_stays_put():
+    # servewater 1: the cups were left at the two handover points, 14 cm apart, and the left
+    # hand takes the yellow one, at the right arm's point, from the side for the right hand to
+    # pour into.  Coming at it straight from its base, the level hand swept the blue cup at
+    # the other point over; then, idle while the right hand took the blue cup, it parked the
+    # yellow one in front of its own base (short of reach, and out of the pouring arm's
+    # reach: 0 of 12 beads); after the pour it parked it through the right hand.  The pour
+    # itself (step 6) still has the left hand's finger touch the right arm's wrist.
+    plan = _plan(
+        "grasp left blue_cup blue_cup_spot left_area | "
+        "grasp right yellow_cup yellow_cup_spot right_area",
+        "move_to left blue_cup blue_cup_spot left_area handover_1 overlap_area | "
+        "move_to right yellow_cup yellow_cup_spot right_area handover_2 overlap_area",
+        "release left blue_cup handover_1 overlap_area | "
+        "release right yellow_cup handover_2 overlap_area",
+        "grasp left yellow_cup handover_2 overlap_area",
+        "grasp right blue_cup handover_1 overlap_area",
+        "pour right blue_cup yellow_cup overlap_area",
+        "move_to right blue_cup handover_1 overlap_area store_point right_area",
+        "move_to left yellow_cup handover_2 overlap_area serve_point left_area | "
+        "release right blue_cup store_point right_area",
+    )
+    from llmmap.simulate import simulator
+
+    task = generate("servewater", 1)
+    runner = simulator().Runner(task)
+    report = simulator()._run(runner, task, plan, lambda _s: None, None, None)
+    assert report.goal_reached, report.failures
+    assert not report.dropped and not report.reach_failures, report.failures
+    but_the_pour = [s for s in report.steps if s.step != 6]
+    assert all(not s.failures and not s.arm_arm_contacts for s in but_the_pour), report.failures
