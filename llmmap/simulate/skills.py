@@ -1209,30 +1209,10 @@ def objects_of(action: PlanAction) -> tuple[str, ...]:
     return (a[1],)
 
 
-def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
-    """The grasps (step, hand) of a cup that another hand pours into before this hand lets it
-    go: held from above, the hand would be over the cup's mouth."""
-    found = set()
-    for t, step in enumerate(plan.steps):
-        for action in step:
-            if action.action != "grasp":
-                continue
-            hand, cup = action.hands[0], action.args[1]
-            for later in plan.steps[t + 1 :]:
-                if any(a.action == "pour" and a.args[2] == cup for a in later):
-                    found.add((t, hand))
-                    break
-                if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
-                    break  # this hand lets it go first
-    return frozenset(found)
-
-
-def kept_for_pour(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
-    """The steps (step, hand) in which a hand idles holding a cup that the other hand pours
-    into in a later step, before this hand lets it go: it holds the cup still where the plan
-    has it rather than parking it in front of its own base, from where it would have to come
-    back across the other arm, or be poured into out of that arm's reach (servewater 1)."""
-    found = set()
+def _held_until_poured_into(plan: ParallelPlan) -> list[tuple[int, str, int]]:
+    """(grasp step, hand, pour step) for each grasp of a cup that another hand pours into
+    before this hand lets it go."""
+    found = []
     for t, step in enumerate(plan.steps):
         for action in step:
             if action.action != "grasp":
@@ -1240,8 +1220,24 @@ def kept_for_pour(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
             hand, cup = action.hands[0], action.args[1]
             for u, later in enumerate(plan.steps[t + 1 :], start=t + 1):
                 if any(a.action == "pour" and a.args[2] == cup for a in later):
-                    found |= {(k, hand) for k in range(t + 1, u)}
+                    found.append((t, hand, u))
                     break
                 if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
                     break  # this hand lets it go first
-    return frozenset(found)
+    return found
+
+
+def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The grasps (step, hand) of a cup that another hand pours into before this hand lets it
+    go: held from above, the hand would be over the cup's mouth."""
+    return frozenset((t, hand) for t, hand, _ in _held_until_poured_into(plan))
+
+
+def kept_for_pour(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The steps (step, hand) in which a hand idles holding a cup that the other hand pours
+    into in a later step, before this hand lets it go: it holds the cup still where the plan
+    has it rather than parking it in front of its own base, from where it would have to come
+    back across the other arm, or be poured into out of that arm's reach (servewater 1)."""
+    return frozenset(
+        (k, hand) for t, hand, u in _held_until_poured_into(plan) for k in range(t + 1, u)
+    )
