@@ -627,7 +627,11 @@ def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
     return None
 
 
-SIDE_WAY_CLEAR = 0.05  # m from the level hand's axis (and its arm's links) to another object
+# m from the level hand's axis (and its arm's link origins) to another object: the wrist's
+# link reaches ~0.1 m off its origin (at 0.05, servewater 1's wrist came down on the other
+# cup's rim and the hand closed 4 cm high up the cup it took, its fingers at the rim, where
+# the pouring arm's wrist then touched them).
+SIDE_WAY_CLEAR = 0.12
 HAND_BEHIND_SITE = 0.15  # m: the hand and the wrist's link behind the site, along its axis
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import pytest
 
-from llmmap.tasks.registry import generate
 from tests.simulate.test_motions import _plan, _succeeds
 
 # Both hands grasp a cup at once and meet at the handover points; one pours into the cup the
@@ -89,14 +88,15 @@ def test_a_cup_stored_beside_the_arms_base_stays_on_the_store_point():
 
 
 @pytest.mark.slow
-def test_a_cup_grasped_between_the_handover_points_leaves_the_other_standing_and_stays_put():
+def test_a_cup_grasped_between_the_handover_points_is_filled_without_the_arms_touching():
     # servewater 1: the cups were left at the two handover points, 14 cm apart, and the left
     # hand takes the yellow one, at the right arm's point, from the side for the right hand to
     # pour into.  Coming at it straight from its base, the level hand swept the blue cup at
-    # the other point over; then, idle while the right hand took the blue cup, it parked the
-    # yellow one in front of its own base (short of reach, and out of the pouring arm's
-    # reach: 0 of 12 beads); after the pour it parked it through the right hand.  The pour
-    # itself (step 6) still has the left hand's finger touch the right arm's wrist.
+    # the other point over (and, turned but too near, its wrist came down on that cup's rim
+    # and it took its own cup 4 cm high, the fingers where the pouring wrist then touched
+    # them); idle while the right hand took the blue cup, it parked the yellow one in front
+    # of its own base (short of reach, and out of the pouring arm's reach: 0 of 12 beads);
+    # after the pour it parked it through the right hand.
     plan = _plan(
         "grasp left blue_cup blue_cup_spot left_area | "
         "grasp right yellow_cup yellow_cup_spot right_area",
@@ -111,12 +111,7 @@ def test_a_cup_grasped_between_the_handover_points_leaves_the_other_standing_and
         "move_to left yellow_cup handover_2 overlap_area serve_point left_area | "
         "release right blue_cup store_point right_area",
     )
-    from llmmap.simulate import simulator
-
-    task = generate("servewater", 1)
-    runner = simulator().Runner(task)
-    report = simulator()._run(runner, task, plan, lambda _s: None, None, None)
-    assert report.goal_reached, report.failures
-    assert not report.dropped and not report.reach_failures, report.failures
-    but_the_pour = [s for s in report.steps if s.step != 6]
-    assert all(not s.failures and not s.arm_arm_contacts for s in but_the_pour), report.failures
+    task, runner, judge = _succeeds("servewater", 1, plan)
+    target = task.target.target_cup
+    inside = sum(judge._in_cup(runner.world, target, b) for b in runner.world.beads)
+    assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE
