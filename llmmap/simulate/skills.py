@@ -640,9 +640,43 @@ def _side_grasp(hands: Hands, hand: str, name: str) -> tuple[Pose, Pose] | None:
             grip, behind = Pose(at, rotation), Pose(at - d * APPROACH, rotation)
             lifted = Pose(at + [0, 0, LIFT_AFTER], rotation)
             poses = (grip, behind, lifted)
-            if all(hands.reachable(hand, p) and _links_over_table(hands, hand, p) for p in poses):
+            if all(
+                hands.reachable(hand, p) and _links_over_table(hands, hand, p) for p in poses
+            ) and _side_way_clear(hands, hand, name, grip, behind):
                 return grip, behind
     return None
+
+
+# m from the level hand's axis (and its arm's link origins) to another object: the wrist's
+# link reaches ~0.1 m off its origin (at 0.05, servewater 1's wrist came down on the other
+# cup's rim and the hand closed 4 cm high up the cup it took, its fingers at the rim, where
+# the pouring arm's wrist then touched them).
+SIDE_WAY_CLEAR = 0.12
+HAND_BEHIND_SITE = 0.15  # m: the hand and the wrist's link behind the site, along its axis
+
+
+def _side_way_clear(hands: Hands, hand: str, name: str, grip: Pose, behind: Pose) -> bool:
+    """Whether the level hand coming in from `behind` to `grip`, with the hand and wrist
+    behind its site and the arm's links there, keeps SIDE_WAY_CLEAR from every other object
+    standing on the table (servewater 1: coming straight from the base to a cup at one
+    handover point, the hand swept the cup at the other one off the table)."""
+    axis = grip.rotation[:, 2]
+    points = [
+        grip.position + (behind.position - grip.position) * s - axis * back
+        for s in (0.0, 0.5, 1.0)
+        for back in (0.0, HAND_BEHIND_SITE / 2, HAND_BEHIND_SITE)
+    ]
+    points += [*hands.links_near(hand, grip), *hands.links_near(hand, behind)]
+    for obj in hands.scene.objects:
+        if obj.name == name or hands.is_held(obj.name):
+            continue
+        at = hands.world.pose(obj.name)[0]
+        reach = hands.world.shapes[obj.name].radius + SIDE_WAY_CLEAR
+        top = hands.top(obj.name) + SIDE_WAY_CLEAR
+        for point in points:
+            if point[2] < top and np.linalg.norm(point[:2] - at[:2]) < reach:
+                return False
+    return True
 
 
 def _links_over_table(hands: Hands, hand: str, pose: Pose) -> bool:
@@ -1073,6 +1107,10 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         park = np.array(
             [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
         )
+        if hands.holds[hand].side:
+            park = _side_park(hands, hand, park)
+        if _across_other_hand(hands, hand, held, park):
+            return  # crossed with the other hand: the way to the park runs through it
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
@@ -1080,6 +1118,37 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
+
+
+# A cup held from the side is parked lower, or further out, where the level hand (pointing
+# away from the base) does not reach the park (servewater 1: 3 to 5 cm short of it).
+SIDE_PARK_LOWER = (0.0, 0.06, 0.1)
+SIDE_PARK_FURTHER = (0.0, 0.1)
+
+
+def _side_park(hands: Hands, hand: str, park: np.ndarray) -> np.ndarray:
+    """Of the parks near `park` for the cup the hand holds level, the first the arm reaches,
+    with the hand turned as a carry there turns it."""
+    base = arm_base(hands.scene, hand)
+    now = hands.object_pose(hands.holds[hand].obj)
+    for further in SIDE_PARK_FURTHER:
+        for lower in SIDE_PARK_LOWER:
+            at = park + [further, 0.0, -lower]
+            turn = _wrapped(_azimuth(at[:2] - base[:2]) - _azimuth(now.position[:2] - base[:2]))
+            upright = rotation_about(np.array([0.0, 0.0, 1.0]), turn) @ _upright(now.rotation)
+            if hands.reachable(hand, hands.hand_for_object(hand, Pose(at, upright))):
+                return at
+    return park
+
+
+def _across_other_hand(hands: Hands, hand: str, held: np.ndarray, park: np.ndarray) -> bool:
+    """Whether another hand is between the held object and its park, sideways (y): the hands
+    are crossed, e.g. each took a cup at the handover point on the other's side (servewater
+    1: parked, the left hand's cup went through the right hand)."""
+    low, high = sorted((held[1], park[1]))
+    return any(
+        low < pose.position[1] < high for other, pose in hands.reference.items() if other != hand
+    )
 
 
 def _serving(hands: Hands, name: str, bottom: np.ndarray) -> bool:
@@ -1164,19 +1233,35 @@ def objects_of(action: PlanAction) -> tuple[str, ...]:
     return (a[1],)
 
 
-def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
-    """The grasps (step, hand) of a cup that another hand pours into before this hand lets it
-    go: held from above, the hand would be over the cup's mouth."""
-    found = set()
+def _held_until_poured_into(plan: ParallelPlan) -> list[tuple[int, str, int]]:
+    """(grasp step, hand, pour step) for each grasp of a cup that another hand pours into
+    before this hand lets it go."""
+    found = []
     for t, step in enumerate(plan.steps):
         for action in step:
             if action.action != "grasp":
                 continue
             hand, cup = action.hands[0], action.args[1]
-            for later in plan.steps[t + 1 :]:
+            for u, later in enumerate(plan.steps[t + 1 :], start=t + 1):
                 if any(a.action == "pour" and a.args[2] == cup for a in later):
-                    found.add((t, hand))
+                    found.append((t, hand, u))
                     break
                 if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
                     break  # this hand lets it go first
-    return frozenset(found)
+    return found
+
+
+def side_grasps(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The grasps (step, hand) of a cup that another hand pours into before this hand lets it
+    go: held from above, the hand would be over the cup's mouth."""
+    return frozenset((t, hand) for t, hand, _ in _held_until_poured_into(plan))
+
+
+def kept_for_pour(plan: ParallelPlan) -> frozenset[tuple[int, str]]:
+    """The steps (step, hand) in which a hand idles holding a cup that the other hand pours
+    into in a later step, before this hand lets it go: it holds the cup still where the plan
+    has it rather than parking it in front of its own base, from where it would have to come
+    back across the other arm, or be poured into out of that arm's reach (servewater 1)."""
+    return frozenset(
+        (k, hand) for t, hand, u in _held_until_poured_into(plan) for k in range(t + 1, u)
+    )

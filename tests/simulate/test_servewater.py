@@ -85,3 +85,33 @@ def test_a_cup_stored_beside_the_arms_base_stays_on_the_store_point():
     store = task.scene.point("store_point").position
     assert abs(stored[0] - store.x) < judge.POINT_TOL and abs(stored[1] - store.y) < judge.POINT_TOL
     assert judge.tilt(runner.world, "blue_cup") < judge.TOPPLE_ANGLE
+
+
+@pytest.mark.slow
+def test_a_cup_grasped_between_the_handover_points_is_filled_without_the_arms_touching():
+    # servewater 1: the cups were left at the two handover points, 14 cm apart, and the left
+    # hand takes the yellow one, at the right arm's point, from the side for the right hand to
+    # pour into.  Coming at it straight from its base, the level hand swept the blue cup at
+    # the other point over (and, turned but too near, its wrist came down on that cup's rim
+    # and it took its own cup 4 cm high, the fingers where the pouring wrist then touched
+    # them); idle while the right hand took the blue cup, it parked the yellow one in front
+    # of its own base (short of reach, and out of the pouring arm's reach: 0 of 12 beads);
+    # after the pour it parked it through the right hand.
+    plan = _plan(
+        "grasp left blue_cup blue_cup_spot left_area | "
+        "grasp right yellow_cup yellow_cup_spot right_area",
+        "move_to left blue_cup blue_cup_spot left_area handover_1 overlap_area | "
+        "move_to right yellow_cup yellow_cup_spot right_area handover_2 overlap_area",
+        "release left blue_cup handover_1 overlap_area | "
+        "release right yellow_cup handover_2 overlap_area",
+        "grasp left yellow_cup handover_2 overlap_area",
+        "grasp right blue_cup handover_1 overlap_area",
+        "pour right blue_cup yellow_cup overlap_area",
+        "move_to right blue_cup handover_1 overlap_area store_point right_area",
+        "move_to left yellow_cup handover_2 overlap_area serve_point left_area | "
+        "release right blue_cup store_point right_area",
+    )
+    task, runner, judge = _succeeds("servewater", 1, plan)
+    target = task.target.target_cup
+    inside = sum(judge._in_cup(runner.world, target, b) for b in runner.world.beads)
+    assert inside >= len(runner.world.beads) * judge.BEADS_IN_SHARE
