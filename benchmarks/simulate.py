@@ -5,6 +5,7 @@
     python benchmarks/simulate.py --parallel free                  # where plan_task has it
     python benchmarks/simulate.py --parallel safe --clearance 0.2  # another arms-cross clearance
     python benchmarks/simulate.py --parallel safe --plans plans/   # the same plans next time
+    python benchmarks/simulate.py --parallel safe --against sequential  # PSRR in sim seconds
 
 Each instance is planned with the built-in writer and the chosen planner, checked by the
 symbolic executor, then simulated without pictures.  Prints Markdown (symbolic and
@@ -161,6 +162,43 @@ def table(runs: list[Run]) -> str:
     return "\n".join(lines)
 
 
+def reduction_table(runs: list[Run], planner: str, against: str) -> str:
+    """The paper's PSRR in steps, (N_against - N) / N_against, and the same reduction in
+    simulated seconds, mean over the instances whose plans both succeeded in the simulator:
+    what the parallel steps save on the arms, not only on paper."""
+    lines = [
+        f"| family | both succeeded | steps mean {planner} | {against} | PSRR % in steps | "
+        f"simulated s mean {planner} | {against} | reduction % in simulated s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    by_key = {(r.family, r.seed, r.planner): r for r in runs}
+    for family in dict.fromkeys(r.family for r in runs):
+        pairs = [
+            (r, by_key[(family, r.seed, against)])
+            for r in runs
+            if r.family == family and r.planner == planner and (family, r.seed, against) in by_key
+        ]
+        both = [(a, b) for a, b in pairs if a.sim_success and b.sim_success]
+        if not both:
+            lines.append(f"| {family} | 0/{len(pairs)} | – | – | – | – | – | – |")
+            continue
+
+        def rate(field: str, both=both) -> float:
+            return statistics.fmean(
+                100 * (getattr(b, field) - getattr(a, field)) / getattr(b, field) for a, b in both
+            )
+
+        def mean(field: str, i: int, both=both) -> float:
+            return statistics.fmean(getattr(pair[i], field) for pair in both)
+
+        lines.append(
+            f"| {family} | {len(both)}/{len(pairs)} | {mean('makespan', 0):.2f} | "
+            f"{mean('makespan', 1):.2f} | {rate('makespan'):.1f} | {mean('sim_s', 0):.2f} | "
+            f"{mean('sim_s', 1):.2f} | {rate('sim_s'):.1f} |"
+        )
+    return "\n".join(lines)
+
+
 def gaps(runs: list[Run]) -> str:
     clear = [r.gap_without_contact for r in runs if r.gap_without_contact is not None]
     touched = [r.gap_with_contact for r in runs if r.gap_with_contact is not None]
@@ -175,6 +213,12 @@ def main() -> int:
     parser.add_argument("--families", default=",".join(PAPER_FAMILIES))
     parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 (default 20)")
     parser.add_argument("--planner", default="optimal")
+    parser.add_argument(
+        "--against",
+        default=None,
+        help="also plan and simulate every instance with this planner (e.g. sequential) and "
+        "print the PSRR in steps and the reduction in simulated seconds against it",
+    )
     parser.add_argument("--parallel", choices=("safe", "free"), default=None)
     parser.add_argument("--out", default="bench-simulate.json")
     parser.add_argument(
@@ -200,18 +244,28 @@ def main() -> int:
     meta = {"python": platform.python_version(), "machine": platform.machine()}
     for seed in range(args.seeds):
         for family in families:
-            run = run_one(family, seed, args.planner, args.parallel, args.plans)
-            runs.append(run)
-            print(
-                f"{family} seed {seed}: sim {'ok' if run.sim_success else 'FAILED'}, "
-                f"{run.arm_arm_contacts} contact ticks, {run.sim_s:.1f} s simulated, "
-                f"{run.wall_s:.1f} s wall, {run.cpu_s:.1f} s CPU"
-                + (f" -- {run.first_failure}" if run.first_failure else ""),
-                flush=True,
-            )
-            out.write_text(json.dumps({**meta, "runs": [r.model_dump() for r in runs]}, indent=1))
+            for planner in (args.planner, args.against):
+                if planner is None:
+                    continue
+                run = run_one(family, seed, planner, args.parallel, args.plans)
+                runs.append(run)
+                print(
+                    f"{family} seed {seed} {planner}: sim {'ok' if run.sim_success else 'FAILED'}, "
+                    f"{run.arm_arm_contacts} contact ticks, {run.sim_s:.1f} s simulated, "
+                    f"{run.wall_s:.1f} s wall, {run.cpu_s:.1f} s CPU"
+                    + (f" -- {run.first_failure}" if run.first_failure else ""),
+                    flush=True,
+                )
+                out.write_text(
+                    json.dumps({**meta, "runs": [r.model_dump() for r in runs]}, indent=1)
+                )
     print()
-    print(table(runs))
+    print(table([r for r in runs if r.planner == args.planner]))
+    if args.against is not None:
+        print(f"\n`{args.against}`:\n")
+        print(table([r for r in runs if r.planner == args.against]))
+        print(f"\nReduction of `{args.planner}` against `{args.against}`:\n")
+        print(reduction_table(runs, args.planner, args.against))
     print()
     print(gaps(runs))
     print(f"\nwrote {out}")
