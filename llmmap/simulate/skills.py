@@ -23,7 +23,16 @@ from llmmap.plan.model import ParallelPlan, PlanAction
 from llmmap.problem.initial_state import spot_name
 from llmmap.scene.model import PointKind, Scene
 from llmmap.simulate.ik import Pose, rotation_about
-from llmmap.simulate.world import EE_SITE, FLOOR, STORE_BOX_SIZE, WALL, World, arm_base, outward
+from llmmap.simulate.world import (
+    EE_SITE,
+    FLOOR,
+    STORE_BOX_SIZE,
+    WALL,
+    World,
+    arm_base,
+    cell_middle_y,
+    outward,
+)
 
 # Heights and clearances (metres).
 FINGER_REACH = 0.05  # from the end-effector site down to the fingertips
@@ -228,9 +237,7 @@ class Hands:
             and not self.is_held(o.name)
             and abs(self.world.pose(o.name)[0][2] - point[2]) < SAME_SURFACE
         ]
-        mounts = [h.mount.y for h in self.scene.robot_cell.hands]
-        middle = (max(mounts) + min(mounts)) / 2
-        across = (point[1] - middle) * outward(self.scene, hand) < 0
+        across = (point[1] - cell_middle_y(self.scene)) * outward(self.scene, hand) < 0
         own_side = outward(self.scene, hand) if across else 1.0
         for k in range(7):
             offset = SLOT_GAP * ((k + 1) // 2) * (1 if k % 2 else -1) * own_side
@@ -369,14 +376,14 @@ class Hands:
         given = self.hand_for_object(hand, Pose(bottom, upright))
         if given.rotation[2, 2] < -math.cos(LEANED) or self.reachable(hand, given):
             return upright
-        outward = bottom[:2] - arm_base(self.scene, hand)[:2]
+        away = bottom[:2] - arm_base(self.scene, hand)[:2]
         turns = [
             rotation_about(np.array([0.0, 0.0, 1.0]), period * k) @ upright
             for k in range(1, round(2 * math.pi / period))
         ]
         poses = [self.hand_for_object(hand, Pose(bottom, turned)) for turned in turns]
         ranked = sorted(
-            zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], outward)
+            zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], away)
         )
         for turned, pose in ranked:
             if self.reachable(hand, pose):

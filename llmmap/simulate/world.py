@@ -192,13 +192,17 @@ def arm_base(scene: Scene, hand: str) -> np.ndarray:
     return np.array([mount.x + BASE_DX, mount.y, scene.table.height + BASE_DZ])
 
 
+def cell_middle_y(scene: Scene) -> float:
+    """The y halfway between the outermost arms' mounts: the line between the cell's halves."""
+    ys = [h.mount.y for h in scene.robot_cell.hands]
+    return (max(ys) + min(ys)) / 2
+
+
 def outward(scene: Scene, hand: str) -> float:
     """+1 for an arm left of the cell's middle (larger y), -1 right of it: the side its elbow
     and its resting hand lean to, away from the arms on the other side.  An arm exactly in
     the middle counts as left."""
-    ys = [h.mount.y for h in scene.robot_cell.hands]
-    middle = (max(ys) + min(ys)) / 2
-    return 1.0 if arm_base(scene, hand)[1] >= middle - 1e-9 else -1.0
+    return 1.0 if arm_base(scene, hand)[1] >= cell_middle_y(scene) - 1e-9 else -1.0
 
 
 def add_arms(world: mujoco.MjSpec, scene: Scene) -> None:
