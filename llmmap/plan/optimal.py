@@ -52,10 +52,11 @@ HARD_MARGIN_S = 1.0
 # Minimising actions gets this share of the conflicts the makespan search met, and at least
 # FEWEST_MIN_CONFLICTS for a program of up to FEWEST_REFERENCE_RULES ground rules, fewer for a
 # larger one in proportion (a conflict's propagation costs about in proportion to the
-# program); the proving search gets FEWEST_PROOF_SHARE of them, the other the rest.  Counted
-# in conflicts, not seconds, so that the plan returned is the same on a busy machine as on an
-# idle one.  The 80 paper instances prove their fewest actions within 4700 conflicts
-# (StackBlock-5 seed 16, safe, about 60 000 rules at its 12 steps).
+# program).  The proving search gets FEWEST_PROOF_SHARE of that least budget, whatever the
+# makespan search met, and branch-and-bound the rest.  Counted in conflicts, not seconds, so
+# that the plan returned is the same on a busy machine as on an idle one.  The 80 paper
+# instances prove their fewest actions within 4700 conflicts (StackBlock-5 seed 16, safe,
+# about 60 000 rules at its 12 steps).
 FEWEST_SHARE = 0.5
 FEWEST_MIN_CONFLICTS = 8_000
 FEWEST_REFERENCE_RULES = 60_000
@@ -453,14 +454,20 @@ class StepSolver:
         plan found within the conflicts (or before the deadline).
 
         Core-guided search (`usc`) proves it, often within a few hundred conflicts, but shows
-        no plan until then; so it gets FEWEST_PROOF_SHARE of the conflicts, and
-        branch-and-bound, which finds fewer actions fast but rarely proves it, the rest."""
+        no plan until then; so it gets FEWEST_PROOF_SHARE of the least budget for a program of
+        this size, and branch-and-bound, which finds fewer actions fast but rarely proves it,
+        the rest.  The proof's budget does not grow with a long makespan search: where that
+        search was long, the proof seldom succeeds, and its conflicts cost more than
+        branch-and-bound's (each of its calls assumes every action absent again).  On
+        dual-nicol StackBlock-8 in two piles (seeds 0-4, safe) a budget shared in proportion
+        took 9.7 s CPU (median) for 238 actions in all, this one 8.0 s for 236; barman
+        pfile01-001 90.6 s for 38 actions, this one 80.1 s for 36."""
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
         solver = self.ctl.configuration.solver
         solver.opt_strategy = "usc"
-        proof = max(1, int(conflicts * FEWEST_PROOF_SHARE))
+        proof = max(1, int(min(conflicts, _least_fewest_conflicts(self)) * FEWEST_PROOF_SHARE))
         outcome, steps = self.solve(horizon, deadline, proof)
         if outcome is Outcome.UNKNOWN and time.monotonic() < deadline:
             solver.opt_strategy = "bb,hier"

@@ -264,6 +264,30 @@ def test_the_fewest_actions_are_claimed_only_when_proven_within_the_conflicts(mo
     assert not cut.stats.actions_minimal
 
 
+def test_the_proof_of_the_fewest_actions_gets_a_budget_that_a_long_search_does_not_grow(
+    monkeypatch,
+):
+    # Core-guided proof gets its share of the least budget for the program's size; however
+    # many conflicts the makespan search met, the rest of the budget goes to branch-and-bound.
+    limits: list[tuple[str, int | None]] = []
+    solve = optimal.StepSolver.solve
+
+    def recording(self, horizon, deadline, conflicts=None):
+        if self.minimising:
+            limits.append((str(self.ctl.configuration.solver.opt_strategy), conflicts))
+        return solve(self, horizon, deadline, conflicts)
+
+    monkeypatch.setattr(optimal.StepSolver, "solve", recording)
+    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 40)
+    problem = _problem("stack5_2piles.pddl")
+    plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
+    _check(problem, plan)
+    assert plan.makespan == 15 and plan.stats.makespan_optimal
+    assert [strategy.split(",")[0] for strategy, _ in limits] == ["usc", "bb"]
+    assert limits[0][1] == 30  # 0.75 of the least budget, 40
+    assert limits[1][1] > 1000  # the rest of 50 times the search's conflicts
+
+
 def test_the_same_task_gives_the_same_plan_whatever_the_string_hashing(tmp_path):
     # Python hashes strings differently in every process; the plan must not follow (it did:
     # StackBlock-5 seed 0 came back as three different plans of 12 steps under three seeds).
