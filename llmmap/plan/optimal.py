@@ -400,6 +400,8 @@ class StepSolver:
         self.grounded = 0
         self.minimising = False
         self.conflicts = 0  # met by every solve call so far
+        self.last_conflicts = 0  # met by the last one
+        self.best_cost: list[int] = []  # of the last model found
 
     def grow(self, horizon: int) -> None:
         parts = []
@@ -428,6 +430,7 @@ class StepSolver:
 
         def on_model(model: clingo.Model) -> None:
             found.append(model.symbols(shown=True))
+            self.best_cost = model.cost
 
         limits = self.ctl.configuration.solve
         limits.solve_limit = "umax" if conflicts is None else str(conflicts)
@@ -435,7 +438,8 @@ class StepSolver:
             if not handle.wait(max(0.0, deadline - time.monotonic())):
                 handle.cancel()
             result = handle.get()
-        self.conflicts += int(self.ctl.statistics["solving"]["solvers"]["conflicts"])
+        self.last_conflicts = int(self.ctl.statistics["solving"]["solvers"]["conflicts"])
+        self.conflicts += self.last_conflicts
         best = self._steps(found[-1], horizon) if found else None
         if result.unsatisfiable:
             return Outcome.UNSAT, None
@@ -447,32 +451,75 @@ class StepSolver:
         return Outcome.UNKNOWN, best
 
     def fewest_actions(
-        self, horizon: int, deadline: float, conflicts: int
+        self, horizon: int, deadline: float, conflicts: int, plan_cost: Sequence[int]
     ) -> tuple[Outcome, Steps | None]:
-        """Return the plan of `horizon` steps with the fewest actions (with costs: the least
-        total cost, then the fewest actions), SAT when that is proven, or UNKNOWN and the best
-        plan found within the conflicts (or before the deadline).
+        """Return a plan of `horizon` steps with fewer actions than the plan of `plan_cost`
+        (with costs: less total cost, then fewer actions), or None when none was found; SAT
+        when the plan returned, or else the given one, is proven to have the fewest, UNKNOWN
+        when the conflicts (or the deadline) ran out first.
 
         Core-guided search (`usc`) proves it, often within a few hundred conflicts, but shows
         no plan until then; so it gets FEWEST_PROOF_SHARE of the least budget for a program of
         this size, and branch-and-bound, which finds fewer actions fast but rarely proves it,
-        the rest.  The proof's budget does not grow with a long makespan search: where that
-        search was long, the proof seldom succeeds, and its conflicts cost more than
-        branch-and-bound's (each of its calls assumes every action absent again).  On
+        the rest (`_improve`).  The proof's budget does not grow with a long makespan search:
+        where that search was long, the proof seldom succeeds, and its conflicts cost more
+        than branch-and-bound's (each of its calls assumes every action absent again).  On
         dual-nicol StackBlock-8 in two piles (seeds 0-4, safe) a budget shared in proportion
         took 9.7 s CPU (median) for 238 actions in all, this one 8.0 s for 236; barman
         pfile01-001 90.6 s for 38 actions, this one 80.1 s for 36."""
+        found_in = self.last_conflicts  # what finding the plan took the makespan search
         if not self.minimising:
             self.ctl.ground([("fewest", [clingo.Number(horizon)])])
             self.minimising = True
-        solver = self.ctl.configuration.solver
-        solver.opt_strategy = "usc"
-        proof = max(1, int(min(conflicts, _least_fewest_conflicts(self)) * FEWEST_PROOF_SHARE))
+        self.ctl.configuration.solver.opt_strategy = "usc"
+        least = min(conflicts, _least_fewest_conflicts(self))
+        proof = max(1, int(least * FEWEST_PROOF_SHARE))
         outcome, steps = self.solve(horizon, deadline, proof)
-        if outcome is Outcome.UNKNOWN and time.monotonic() < deadline:
-            solver.opt_strategy = "bb,hier"
-            outcome, steps = self.solve(horizon, deadline, max(1, conflicts - proof))
-        return outcome, steps
+        if outcome is not Outcome.UNKNOWN:
+            return outcome, steps
+        cost = list(self.best_cost if steps is not None else plan_cost)
+        first = max(least, found_in)
+        return self._improve(horizon, deadline, conflicts - proof, first, cost, steps)
+
+    def _improve(
+        self,
+        horizon: int,
+        deadline: float,
+        conflicts: int,
+        first: int,
+        best_cost: list[int],
+        best: Steps | None,
+    ) -> tuple[Outcome, Steps | None]:
+        """Branch-and-bound in rounds within `conflicts` in all, each round asking for a plan
+        better than the best so far (of `best_cost`): the first gets `first` conflicts (at
+        least what the makespan search took to find its plan), each later one as many as all
+        before it, and a round that finds no better plan ends the search, so at most about
+        half the conflicts go after the last plan found.  A round that exhausts its search
+        proves the best plan.  Barman pfile01-001 in one call of the whole budget found its
+        best plan (36 actions) 7 s into a 35 s search; in rounds, the search took 19 s for the
+        same 36.  On dual-nicol StackBlock-8 (two piles, seeds 0-4, safe) the action counts
+        stayed the same, the planner's CPU median 8.0 s against 7.6 s."""
+        self.ctl.configuration.solver.opt_strategy = "bb,hier"
+        limits = self.ctl.configuration.solve
+        spent = 0
+        try:
+            while spent < conflicts and time.monotonic() < deadline:
+                # Only a strictly better plan counts: the last level (actions) one less.
+                bound = [*best_cost[:-1], best_cost[-1] - 1]
+                limits.opt_mode = "opt," + ",".join(map(str, bound))
+                limit = max(1, min(conflicts - spent, max(first, spent)))
+                outcome, better = self.solve(horizon, deadline, limit)
+                spent += self.last_conflicts
+                if outcome is Outcome.UNSAT:
+                    return Outcome.SAT, best
+                if better is None:
+                    break
+                best, best_cost = better, list(self.best_cost)
+                if outcome is Outcome.SAT:
+                    return outcome, best
+        finally:
+            limits.opt_mode = "opt"
+        return Outcome.UNKNOWN, best
 
     def _steps(self, symbols: Sequence[clingo.Symbol], horizon: int) -> Steps:
         """Read the plan off a model: the classes chosen per step, and of each the member that
@@ -628,7 +675,8 @@ class StepPlanner:
                 budget = max(
                     _least_fewest_conflicts(solver), int(self.fewest_share * solver.conflicts)
                 )
-                outcome, fewer = solver.fewest_actions(len(steps), deadline, budget)
+                plan_cost = _weight(steps, prepared)[0 if prepared.costs is not None else 1 :]
+                outcome, fewer = solver.fewest_actions(len(steps), deadline, budget, plan_cost)
                 if fewer is not None and _weight(fewer, prepared) <= _weight(steps, prepared):
                     steps = fewer
                 # With costs, the fewest actions come second: proven only with the cost.

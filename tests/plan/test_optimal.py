@@ -264,28 +264,54 @@ def test_the_fewest_actions_are_claimed_only_when_proven_within_the_conflicts(mo
     assert not cut.stats.actions_minimal
 
 
-def test_the_proof_of_the_fewest_actions_gets_a_budget_that_a_long_search_does_not_grow(
-    monkeypatch,
-):
-    # Core-guided proof gets its share of the least budget for the program's size; however
-    # many conflicts the makespan search met, the rest of the budget goes to branch-and-bound.
-    limits: list[tuple[str, int | None]] = []
+def _record_minimising_calls(monkeypatch) -> list[tuple[str, int | None, object, bool]]:
+    """Record each call of the fewest-actions search: strategy, conflict limit, outcome, and
+    whether it found a plan."""
+    calls: list[tuple[str, int | None, object, bool]] = []
     solve = optimal.StepSolver.solve
 
     def recording(self, horizon, deadline, conflicts=None):
+        outcome, steps = solve(self, horizon, deadline, conflicts)
         if self.minimising:
-            limits.append((str(self.ctl.configuration.solver.opt_strategy), conflicts))
-        return solve(self, horizon, deadline, conflicts)
+            strategy = str(self.ctl.configuration.solver.opt_strategy).split(",")[0]
+            calls.append((strategy, conflicts, outcome, steps is not None))
+        return outcome, steps
 
     monkeypatch.setattr(optimal.StepSolver, "solve", recording)
+    return calls
+
+
+def test_the_fewest_actions_search_spends_little_once_it_stops_finding_fewer(monkeypatch):
+    # The core-guided proof gets its share of the least budget for the program's size, however
+    # many conflicts the makespan search met; branch-and-bound then runs in rounds, each asking
+    # for fewer actions than the best plan so far, and stops after a round that finds none,
+    # far inside the budget of 50 times the makespan search's conflicts.
+    calls = _record_minimising_calls(monkeypatch)
     monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 40)
     problem = _problem("stack5_2piles.pddl")
     plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
     _check(problem, plan)
-    assert plan.makespan == 15 and plan.stats.makespan_optimal
-    assert [strategy.split(",")[0] for strategy, _ in limits] == ["usc", "bb"]
-    assert limits[0][1] == 30  # 0.75 of the least budget, 40
-    assert limits[1][1] > 1000  # the rest of 50 times the search's conflicts
+    assert (plan.makespan, len(plan.actions)) == (15, 21) and plan.stats.makespan_optimal
+    assert calls[0][:2] == ("usc", 30)  # 0.75 of the least budget, 40
+    rounds = calls[1:]
+    assert len(rounds) >= 2 and all(strategy == "bb" for strategy, *_ in rounds)
+    assert all(found for *_, found in rounds[:-1])
+    assert not rounds[-1][3] and rounds[-1][2] is optimal.Outcome.UNKNOWN
+    assert not plan.stats.actions_minimal
+    assert sum(limit for _, limit, *_ in rounds) < 2000
+
+
+def test_branch_and_bound_that_exhausts_a_round_proves_the_fewest_actions(monkeypatch):
+    # With the core-guided proof cut short, a round of branch-and-bound finds 21 actions and
+    # proves that no plan of 15 steps has 20 or fewer.
+    calls = _record_minimising_calls(monkeypatch)
+    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 400)
+    problem = _problem("stack5_2piles.pddl")
+    plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
+    _check(problem, plan)
+    assert (plan.makespan, len(plan.actions), plan.stats.actions_minimal) == (15, 21, True)
+    assert calls[0][0] == "usc" and calls[0][2] is optimal.Outcome.UNKNOWN
+    assert calls[-1][0] == "bb" and calls[-1][2] is optimal.Outcome.SAT
 
 
 def test_the_same_task_gives_the_same_plan_whatever_the_string_hashing(tmp_path):
