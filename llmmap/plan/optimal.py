@@ -491,14 +491,13 @@ class StepSolver:
         best: Steps | None,
     ) -> tuple[Outcome, Steps | None]:
         """Branch-and-bound in rounds within `conflicts` in all, each round asking for a plan
-        better than the best so far (of `best_cost`): the first gets `first` conflicts (at
-        least what the makespan search took to find its plan), each later one as many as all
-        before it, and a round that finds no better plan ends the search, so at most about
-        half the conflicts go after the last plan found.  A round that exhausts its search
-        proves the best plan.  Barman pfile01-001 in one call of the whole budget found its
-        best plan (36 actions) 7 s into a 35 s search; in rounds, the search took 19 s for the
-        same 36.  On dual-nicol StackBlock-8 (two piles, seeds 0-4, safe) the action counts
-        stayed the same, the planner's CPU median 8.0 s against 7.6 s."""
+        better than the best so far (of `best_cost`) within `first` conflicts (at least what
+        the makespan search took to find its plan); a round that finds no better plan ends the
+        search, and one that exhausts its search proves the best plan.  Barman pfile01-001 in
+        one call of the whole budget found its best plan (36 actions) 7 s into a 35 s search;
+        in rounds of 18 631 conflicts the search took 14 s for the same 36 (19 s with rounds
+        doubling in length).  On dual-nicol StackBlock-8 (two piles, seeds 0-4, safe) the
+        action counts stayed the same, the planner's CPU median 8.0 s against 7.4 s."""
         self.ctl.configuration.solver.opt_strategy = "bb,hier"
         limits = self.ctl.configuration.solve
         spent = 0
@@ -507,7 +506,7 @@ class StepSolver:
                 # Only a strictly better plan counts: the last level (actions) one less.
                 bound = [*best_cost[:-1], best_cost[-1] - 1]
                 limits.opt_mode = "opt," + ",".join(map(str, bound))
-                limit = max(1, min(conflicts - spent, max(first, spent)))
+                limit = max(1, min(conflicts - spent, first))
                 outcome, better = self.solve(horizon, deadline, limit)
                 spent += self.last_conflicts
                 if outcome is Outcome.UNSAT:

@@ -284,8 +284,9 @@ def _record_minimising_calls(monkeypatch) -> list[tuple[str, int | None, object,
 def test_the_fewest_actions_search_spends_little_once_it_stops_finding_fewer(monkeypatch):
     # The core-guided proof gets its share of the least budget for the program's size, however
     # many conflicts the makespan search met; branch-and-bound then runs in rounds, each asking
-    # for fewer actions than the best plan so far, and stops after a round that finds none,
-    # far inside the budget of 50 times the makespan search's conflicts.
+    # for fewer actions than the best plan so far within what the makespan search took to
+    # find its plan, and stops after a round that finds none, far inside the budget of 50
+    # times the makespan search's conflicts.
     calls = _record_minimising_calls(monkeypatch)
     monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 40)
     problem = _problem("stack5_2piles.pddl")
