@@ -281,17 +281,24 @@ def _record_minimising_calls(monkeypatch) -> list[tuple[str, int | None, object,
     return calls
 
 
+def _stack_with_least_budget(monkeypatch, least: int):
+    """Plan stack5_2piles with `least` as the least fewest-actions budget and 50 times the
+    makespan search's conflicts as the budget; return the plan and the minimising calls."""
+    calls = _record_minimising_calls(monkeypatch)
+    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", least)
+    problem = _problem("stack5_2piles.pddl")
+    plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
+    _check(problem, plan)
+    return plan, calls
+
+
 def test_the_fewest_actions_search_spends_little_once_it_stops_finding_fewer(monkeypatch):
     # The core-guided proof gets its share of the least budget for the program's size, however
     # many conflicts the makespan search met; branch-and-bound then runs in rounds, each asking
     # for fewer actions than the best plan so far within what the makespan search took to
     # find its plan, and stops after a round that finds none, far inside the budget of 50
     # times the makespan search's conflicts.
-    calls = _record_minimising_calls(monkeypatch)
-    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 40)
-    problem = _problem("stack5_2piles.pddl")
-    plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
-    _check(problem, plan)
+    plan, calls = _stack_with_least_budget(monkeypatch, 40)
     assert (plan.makespan, len(plan.actions)) == (15, 21) and plan.stats.makespan_optimal
     assert calls[0][:2] == ("usc", 30)  # 0.75 of the least budget, 40
     rounds = calls[1:]
@@ -305,11 +312,7 @@ def test_the_fewest_actions_search_spends_little_once_it_stops_finding_fewer(mon
 def test_branch_and_bound_that_exhausts_a_round_proves_the_fewest_actions(monkeypatch):
     # With the core-guided proof cut short, a round of branch-and-bound finds 21 actions and
     # proves that no plan of 15 steps has 20 or fewer.
-    calls = _record_minimising_calls(monkeypatch)
-    monkeypatch.setattr(optimal, "FEWEST_MIN_CONFLICTS", 400)
-    problem = _problem("stack5_2piles.pddl")
-    plan = OptimalPlanner(fewest_share=50.0).solve_here(bimanual_domain(), problem, timeout=60)
-    _check(problem, plan)
+    plan, calls = _stack_with_least_budget(monkeypatch, 400)
     assert (plan.makespan, len(plan.actions), plan.stats.actions_minimal) == (15, 21, True)
     assert calls[0][0] == "usc" and calls[0][2] is optimal.Outcome.UNKNOWN
     assert calls[-1][0] == "bb" and calls[-1][2] is optimal.Outcome.SAT
