@@ -1,4 +1,4 @@
-"""Simulator benchmark: plans of the paper's instances run on the two simulated arms.
+"""Simulator benchmark: plans of the paper's instances run on the simulated arms.
 
     python benchmarks/simulate.py                                  # 4 families x seeds 0-19
     python benchmarks/simulate.py --families stackblock-5 --seeds 5 --planner optimal
@@ -6,11 +6,14 @@
     python benchmarks/simulate.py --parallel safe --clearance 0.2  # another arms-cross clearance
     python benchmarks/simulate.py --parallel safe --plans plans/   # the same plans next time
     python benchmarks/simulate.py --parallel safe --against sequential  # PSRR in sim seconds
+    python benchmarks/simulate.py --cell dual-nicol --families handover-chain,stackblock-8x2 \
+        --seeds 10 --parallel safe --plans plans/   # another cell's arms, one Panda per hand
 
 Each instance is planned with the built-in writer and the chosen planner, checked by the
 symbolic executor, then simulated without pictures.  Prints Markdown (symbolic and
 simulator success, arm-arm contact ticks, simulated, wall and CPU seconds per plan, the
-hands' lateral gap that kept the arms apart) and writes every run as JSON after each one.
+neighbouring hands' lateral gap that kept the arms apart) and writes every run as JSON after
+each one.  `--cell` runs the families on another shipped cell (those laid out for any cell).
 """
 
 from __future__ import annotations
@@ -30,12 +33,14 @@ from pydantic import BaseModel
 from llmmap.errors import LlmmapError
 from llmmap.pipeline import plan_task
 from llmmap.plan.model import ParallelPlan
+from llmmap.scene.cells import DEFAULT_CELL
 from llmmap.simulate import simulator
 from llmmap.tasks.registry import PAPER_FAMILIES, generate
 
 
 class Run(BaseModel):
     family: str
+    cell: str = DEFAULT_CELL
     seed: int
     planner: str
     parallel: str | None
@@ -49,8 +54,8 @@ class Run(BaseModel):
     wall_s: float = 0.0  # the simulation's wall seconds, no pictures
     cpu_s: float = 0.0  # the simulation's CPU seconds, this process
     first_failure: str | None = None
-    # The least lateral gap (left hand's y minus right's) over the steps where both hands
-    # worked, split by whether the arms touched in that step.
+    # The least lateral gap (a hand's y minus its right neighbour's) over the steps where two
+    # or more hands worked, split by whether arms touched in that step.
     gap_without_contact: float | None = None
     gap_with_contact: float | None = None
 
@@ -91,11 +96,19 @@ class SavedPlan(BaseModel):
     symbolic_success: bool
 
 
-def planned(task, planner: str, parallel: str | None, plans: Path | None) -> SavedPlan:
+def plan_path(plans: Path, task, cell: str, planner: str, parallel: str | None) -> Path:
+    """Where `plans` keeps this task's plan; NICOL's names carry no cell, as they always had."""
+    on = "" if cell == DEFAULT_CELL else f"{cell}-"
+    return plans / f"{task.family}-{on}{task.seed}-{planner}-{parallel or 'default'}.json"
+
+
+def planned(
+    task, planner: str, parallel: str | None, plans: Path | None, cell: str = DEFAULT_CELL
+) -> SavedPlan:
     """The task's plan: read from `plans` when it holds one, else planned (and saved there)."""
     path = None
     if plans is not None:
-        path = plans / f"{task.family}-{task.seed}-{planner}-{parallel or 'default'}.json"
+        path = plan_path(plans, task, cell, planner, parallel)
         if path.is_file():
             return SavedPlan.model_validate_json(path.read_text())
     run = plan_task(task, planner=planner, **_plan_kwargs(parallel))
@@ -107,18 +120,23 @@ def planned(task, planner: str, parallel: str | None, plans: Path | None) -> Sav
 
 
 def run_one(
-    family: str, seed: int, planner: str, parallel: str | None, plans: Path | None = None
+    family: str,
+    seed: int,
+    planner: str,
+    parallel: str | None,
+    plans: Path | None = None,
+    cell: str = DEFAULT_CELL,
 ) -> Run:
-    task = generate(family, seed)
-    base = Run(family=family, seed=seed, planner=planner, parallel=parallel)
+    task = generate(family, seed, cell)
+    base = Run(family=family, cell=cell, seed=seed, planner=planner, parallel=parallel)
     try:
-        run = planned(task, planner, parallel, plans)
+        run = planned(task, planner, parallel, plans, cell)
     except LlmmapError as e:
         return base.model_copy(update={"first_failure": f"planning: {e}"})
     start_wall, start_cpu = time.perf_counter(), _cpu()
     report = simulator().simulate(task, run.plan)
     wall, cpu = time.perf_counter() - start_wall, _cpu() - start_cpu
-    both = [s for s in report.steps if len(s.actions) == 2]
+    both = [s for s in report.steps if len(s.actions) >= 2]
     clear = [s.hands_gap_y for s in both if not s.arm_arm_contacts]
     touched = [s.hands_gap_y for s in both if s.arm_arm_contacts]
     return base.model_copy(
@@ -140,20 +158,25 @@ def run_one(
 
 
 def table(runs: list[Run]) -> str:
+    """One row per family (and cell: a column of its own once a run is on another cell than
+    NICOL, so that NICOL's table reads as it always did)."""
+    on_cells = any(r.cell != DEFAULT_CELL for r in runs)
     lines = [
-        "| family | runs | symbolic success | simulator success | goal reached | with arm-arm "
-        "contact | contact ticks mean | reach failures | sim s mean | wall s mean | CPU s mean |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| family | " + ("cell | " if on_cells else "") + "runs | symbolic success | simulator "
+        "success | goal reached | with arm-arm contact | contact ticks mean | reach failures | "
+        "sim s mean | wall s mean | CPU s mean |",
+        "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if on_cells else ""),
     ]
-    for family in dict.fromkeys(r.family for r in runs):
-        rs = [r for r in runs if r.family == family]
+    for family, cell in dict.fromkeys((r.family, r.cell) for r in runs):
+        rs = [r for r in runs if (r.family, r.cell) == (family, cell)]
         n = len(rs)
 
         def mean(field: str, rs=rs) -> str:
             return f"{statistics.fmean(getattr(r, field) for r in rs):.2f}"
 
         lines.append(
-            f"| {family} | {n} | {sum(r.symbolic_success for r in rs)}/{n} | "
+            f"| {family} | " + (f"{cell} | " if on_cells else "") + f"{n} | "
+            f"{sum(r.symbolic_success for r in rs)}/{n} | "
             f"{sum(r.sim_success for r in rs)}/{n} | {sum(r.goal_reached for r in rs)}/{n} | "
             f"{sum(r.arm_arm_contacts > 0 for r in rs)}/{n} | {mean('arm_arm_contacts')} | "
             f"{sum(r.reach_failures for r in rs)} | {mean('sim_s')} | {mean('wall_s')} | "
@@ -202,7 +225,10 @@ def reduction_table(runs: list[Run], planner: str, against: str) -> str:
 def gaps(runs: list[Run]) -> str:
     clear = [r.gap_without_contact for r in runs if r.gap_without_contact is not None]
     touched = [r.gap_with_contact for r in runs if r.gap_with_contact is not None]
-    text = "Least left-minus-right hand gap (y) in two-hand steps: "
+    steps = "two-hand steps" if all(r.cell == DEFAULT_CELL for r in runs) else (
+        "steps of two or more hands, of neighbours"
+    )
+    text = f"Least left-minus-right hand gap (y) in {steps}: "
     text += f"without arm-arm contact {min(clear):.3f} m" if clear else "no contact-free step"
     text += f"; largest in a step with contact {max(touched):.3f} m" if touched else ""
     return text
@@ -210,7 +236,15 @@ def gaps(runs: list[Run]) -> str:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--families", default=",".join(PAPER_FAMILIES))
+    parser.add_argument(
+        "--families",
+        default=",".join(PAPER_FAMILIES),
+        help="comma-separated task families (default the paper's four; on another --cell, "
+        "those laid out for any cell: handover-chain, stackblock-N, stackblock-NxK, ...)",
+    )
+    parser.add_argument(
+        "--cell", default=DEFAULT_CELL, help=f"shipped robot cell (default {DEFAULT_CELL})"
+    )
     parser.add_argument("--seeds", type=int, default=20, help="seeds 0..N-1 (default 20)")
     parser.add_argument("--planner", default="optimal")
     parser.add_argument(
@@ -239,6 +273,11 @@ def main() -> int:
     if args.clearance is not None:
         _plan_with_clearance(args.clearance)
     families = [f for f in args.families.split(",") if f]
+    for family in families:  # an unknown family or cell, or one that does not fit: one line
+        try:
+            generate(family, 0, args.cell)
+        except LlmmapError as e:
+            sys.exit(f"error: {e}")
     runs: list[Run] = []
     out = Path(args.out)
     meta = {"python": platform.python_version(), "machine": platform.machine()}
@@ -247,10 +286,12 @@ def main() -> int:
             for planner in (args.planner, args.against):
                 if planner is None:
                     continue
-                run = run_one(family, seed, planner, args.parallel, args.plans)
+                run = run_one(family, seed, planner, args.parallel, args.plans, args.cell)
                 runs.append(run)
+                on = "" if args.cell == DEFAULT_CELL else f" on {args.cell}"
                 print(
-                    f"{family} seed {seed} {planner}: sim {'ok' if run.sim_success else 'FAILED'}, "
+                    f"{family}{on} seed {seed} {planner}: "
+                    f"sim {'ok' if run.sim_success else 'FAILED'}, "
                     f"{run.arm_arm_contacts} contact ticks, {run.sim_s:.1f} s simulated, "
                     f"{run.wall_s:.1f} s wall, {run.cpu_s:.1f} s CPU"
                     + (f" -- {run.first_failure}" if run.first_failure else ""),
