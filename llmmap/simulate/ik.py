@@ -49,6 +49,7 @@ SOLVER = "daqp"
 # (the parts that do not move sideways) are left out.
 ARMS_AVOID_EACH_OTHER = True
 ARM_GAP = 0.02
+BASE_GAP = 0.05  # ... and from a neighbour's base and shoulder
 ARM_DETECT = 0.12
 BASE_LINKS = ("panda0_link0", "panda0_link1", "panda0_link2")
 OFFLINE_TICKS = 200  # iterations of a solve from the ready pose ...
@@ -97,7 +98,7 @@ class DualArmIK:
         }
         self.limits = [mink.ConfigurationLimit(self.model), mink.VelocityLimit(self.model, speeds)]
         if ARMS_AVOID_EACH_OTHER and len(self.hands) > 1:
-            self.limits.append(self._arms_apart())
+            self.limits += self._arms_apart()
         self._joint_ids = {
             hand: np.array([self.model.joint(f"{hand}/{j}").id for j in ARM_JOINTS])
             for hand in self.hands
@@ -112,19 +113,26 @@ class DualArmIK:
         self.configuration.update(q)
         self.posture.set_target(q)
 
-    def _arms_apart(self) -> mink.CollisionAvoidanceLimit:
-        """Neighbouring arms keep ARM_GAP between their bodies, from the elbow on: the QP
-        slows a joint motion that would bring them closer."""
-        pairs = [
-            (self._moving_geoms(a), self._moving_geoms(b))
-            for a, b in zip(self.hands, self.hands[1:], strict=False)
+    def _arms_apart(self) -> list[mink.CollisionAvoidanceLimit]:
+        """Neighbouring arms keep ARM_GAP between their bodies, from the elbow on, and
+        BASE_GAP between one's moving links and the other's base: the QP slows a joint
+        motion that would bring them closer.  (Mounts 0.6 m apart, as on three-arm, put a
+        neighbour's shoulder within the reach of a forearm going into the area between
+        them: there the right arm's forearm came down on the middle arm's shoulder, which
+        the IK did not know of; kept 2 cm off it, the lagging arm still touched it.)"""
+        neighbours = list(zip(self.hands, self.hands[1:], strict=False))
+        moving = [(self._moving_geoms(a), self._moving_geoms(b)) for a, b in neighbours]
+        bases = [(self._moving_geoms(a), self._base_geoms(b)) for a, b in neighbours]
+        bases += [(self._base_geoms(a), self._moving_geoms(b)) for a, b in neighbours]
+        return [
+            mink.CollisionAvoidanceLimit(
+                self.model,
+                pairs,
+                minimum_distance_from_collisions=gap,
+                collision_detection_distance=ARM_DETECT,
+            )
+            for pairs, gap in ((moving, ARM_GAP), (bases, BASE_GAP))
         ]
-        return mink.CollisionAvoidanceLimit(
-            self.model,
-            pairs,
-            minimum_distance_from_collisions=ARM_GAP,
-            collision_detection_distance=ARM_DETECT,
-        )
 
     def _moving_geoms(self, hand: str) -> list[int]:
         """The arm's colliding geoms from the elbow on, hand included."""
@@ -136,6 +144,10 @@ class DualArmIK:
             and m.body(m.geom_bodyid[g]).name.startswith(f"{hand}/")
             and m.body(m.geom_bodyid[g]).name.split("/")[1] not in BASE_LINKS
         ]
+
+    def _base_geoms(self, hand: str) -> list[int]:
+        """The arm's colliding geoms that do not move sideways: its base and shoulder."""
+        return self._geoms_of(hand, BASE_LINKS)
 
     def arm_q(self, hand: str) -> np.ndarray:
         return self.configuration.q[self.qpos_index[hand]].copy()
