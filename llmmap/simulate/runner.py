@@ -43,8 +43,8 @@ from llmmap.simulate.world import (
     FINGER_JOINTS,
     TIMESTEP,
     arm_base,
+    away_from_neighbours,
     build_world,
-    outward,
 )
 from llmmap.tasks.model import Task
 
@@ -61,7 +61,7 @@ GIVE_WAY_MAX_S = 10.0  # ... which waits for it to be gone, at most this long
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
 REST_FORWARD = 0.15  # m: a resting hand in front of its base ...
-REST_OUTWARD = 0.1  # ... this much further out ...
+REST_OUTWARD = 0.1  # ... this much further out, away from its neighbour ...
 REST_HEIGHT = 0.35  # ... and this high above the table
 REST_IK_TICKS = 150
 OBJECT_CODE = 100  # geom owners: arm k is k + 1 (k from 0), object k is OBJECT_CODE + k
@@ -168,11 +168,13 @@ class Runner:
         return np.zeros((0, 3)) if q is None else self.ik.link_points(hand, q)
 
     def _rest_poses(self) -> dict[str, Pose]:
-        """Each hand rests above its own side, behind the objects, out of the other's way."""
+        """Each hand rests above its own side, behind the objects, out of the other's way:
+        an arm between two others right in front of its base (leaning to one side, the middle
+        arm of three-arm rested 7 cm from where its left neighbour took a block)."""
         rest = {}
         for hand in self.hands_order:
             base = arm_base(self.task.scene, hand)
-            side = outward(self.task.scene, hand)
+            side = away_from_neighbours(self.task.scene, hand)
             position = base + np.array([REST_FORWARD, REST_OUTWARD * side, 0.0])
             position[2] = self.task.scene.table.height + REST_HEIGHT
             rest[hand] = Pose(position, top_down(0.0))
@@ -269,7 +271,8 @@ class Runner:
                 hold = self.hands.holds[hand]
                 if hold is not None and (t, hand) in self.kept_for_pour:
                     used |= {hold.obj}  # held still: the other hand pours into it later
-                skills[hand] = idle(self.hands, hand, self.rest[hand], used)
+                places = [p for a in actions for p in self._places_of(a)]
+                skills[hand] = idle(self.hands, hand, self.rest[hand], used, places)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:

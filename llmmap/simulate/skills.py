@@ -70,7 +70,13 @@ PUSH_INSIDE_HEIGHT = 0.07
 FINGER_DEPTH = 0.022  # a finger's size along a push
 PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
 PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
-PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
+# ... at this share of the base's y from the cell's middle, on a cell of two arms; with more,
+# in front of its base: nearer the middle works a neighbour.
+PARK_SIDE = 0.75
+# An idle hand's rest or park this near (m, sideways) where another hand's action works is
+# moved aside, by the least of these offsets (m, along y) that keeps it that far.
+KEEP_CLEAR = 0.25
+CLEAR_OFFSETS = (0.1, -0.1, 0.2, -0.2)
 SERVED_NEAR = 0.05  # a held object's middle this near a serve point is being served
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 OVER_IT = 0.02  # a held object this near (sideways) where it is let go is above it
@@ -1098,10 +1104,17 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield from hands.carry(hand, bottom, SPEED_JOINT, turn=False)
 
 
-def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()) -> Skill:
+def idle(
+    hands: Hands,
+    hand: str,
+    rest: Pose,
+    used: frozenset[str] = frozenset(),
+    others_at: list[np.ndarray] | tuple = (),
+) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
     something parks it in front of its own base, high up, unless the other hand's action
-    works on it (e.g. pours into it): then it holds still."""
+    works on it (e.g. pours into it): then it holds still.  A rest or park near where the
+    other hands' actions work (`others_at`) is moved aside."""
     ref = hands.reference[hand]
     if hands.holds[hand] is not None and hands.holds[hand].obj in used:
         return
@@ -1111,20 +1124,58 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
             return  # held out to the human: parked, it would be taken back (servewater 8)
         base = arm_base(hands.scene, hand)
         # In front of its own base, well clear of the middle where the other hand works.
-        park = np.array(
-            [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
-        )
+        middle = cell_middle_y(hands.scene)
+        side_y = middle + (base[1] - middle) * PARK_SIDE if len(hands.world.hands) == 2 else base[1]
+        park = np.array([base[0] + PARK_FORWARD, side_y, hands.scene.table.height + PARK_Z])
         if hands.holds[hand].side:
             park = _side_park(hands, hand, park)
+        park += _aside(hands, hand, park, others_at, held - ref.position)
         if _across_other_hand(hands, hand, held, park):
             return  # crossed with the other hand: the way to the park runs through it
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
+    aside = _aside(hands, hand, rest.position, others_at, rotation=rest.rotation)
+    rest = Pose(rest.position + aside, rest.rotation)
     if np.linalg.norm(ref.position - rest.position) > 0.02:
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
+
+
+def _aside(
+    hands: Hands,
+    hand: str,
+    at: np.ndarray,
+    others_at: list[np.ndarray] | tuple,
+    held_off: np.ndarray | None = None,
+    rotation: np.ndarray | None = None,
+) -> np.ndarray:
+    """The offset (along y) that takes an idle hand's rest, or its held object's park, at
+    `at` KEEP_CLEAR from where the other hands work, the smallest that does and that the
+    arm reaches, the hand turned as `rotation` (`held_off`: from the hand to what it
+    holds); else the one farthest from
+    them; none when `at` is clear already.  With neighbours 0.6 m apart the rest of one lay
+    where the other took a block (dual-nicol stackblock-8x2 seed 5)."""
+
+    def room(offset: np.ndarray) -> float:
+        spot = at + offset
+        return min((float(np.linalg.norm(spot[:2] - p[:2])) for p in others_at), default=1.0)
+
+    none = np.zeros(3)
+    if room(none) >= KEEP_CLEAR:
+        return none
+    rotation = hands.reference[hand].rotation if rotation is None else rotation
+    best, best_room = none, room(none)
+    for dy in CLEAR_OFFSETS:
+        offset = np.array([0.0, dy, 0.0])
+        hand_at = at + offset - (none if held_off is None else held_off)
+        if room(offset) <= best_room or not hands.reachable(hand, Pose(hand_at, rotation)):
+            continue
+        if room(offset) >= KEEP_CLEAR:
+            return offset
+        best, best_room = offset, room(offset)
+    return best
 
 
 # A cup held from the side is parked lower, or further out, where the level hand (pointing

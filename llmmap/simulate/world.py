@@ -205,6 +205,18 @@ def outward(scene: Scene, hand: str) -> float:
     return 1.0 if arm_base(scene, hand)[1] >= cell_middle_y(scene) - 1e-9 else -1.0
 
 
+def away_from_neighbours(scene: Scene, hand: str) -> float:
+    """+1 for an arm whose neighbours all stand right of it (smaller y), -1 for one whose
+    neighbours all stand left of it, 0 for one between two: the side its resting hand keeps
+    to.  On a cell of two arms, the same as `outward`."""
+    mine = arm_base(scene, hand)[1]
+    ys = [h.mount.y for h in scene.robot_cell.hands if h.name != hand]
+    left, right = any(y > mine for y in ys), any(y < mine for y in ys)
+    if left and right:
+        return 0.0
+    return -1.0 if left else 1.0
+
+
 def add_arms(world: mujoco.MjSpec, scene: Scene) -> None:
     world.nuser_actuator = 5  # as the Panda assets declare, or attaching warns
     world.option.timestep, world.option.integrator = TIMESTEP, INTEGRATOR
