@@ -265,13 +265,18 @@ class Runner:
             for hand in action.hands if action.action in JOINT else action.hands[:1]:
                 skills[hand] = skill_for(self.hands, action, hand, (t, hand) in self.side_grasps)
                 allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
+        self._leaving_first(actions, skills)
         for hand in self.hands_order:
             if hand not in skills:
                 used = frozenset(o for a in actions for o in objects_of(a))
                 hold = self.hands.holds[hand]
                 if hold is not None and (t, hand) in self.kept_for_pour:
                     used |= {hold.obj}  # held still: the other hand pours into it later
-                places = [p for a in actions for p in self._places_of(a)]
+                places = [
+                    (arm_base(self.task.scene, a.hands[0]), p)
+                    for a in actions
+                    for p in self._places_of(a)
+                ]
                 skills[hand] = idle(self.hands, hand, self.rest[hand], used, places)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
@@ -347,6 +352,25 @@ class Runner:
             ):
                 skills[hand] = _after(WaitFor(idle_hand, GIVE_WAY_MAX_S), skills[hand])
 
+    def _leaving_first(self, actions, skills) -> None:
+        """A hand whose action starts from near where another hand's action works (e.g. it
+        leaves the pile it just built for a handover point while the other brings a block to
+        the pile beside it, 7.5 cm away) goes first: the other waits until it is
+        GIVE_WAY_RADIUS away from there.  Where each starts near the other's work, neither
+        waits."""
+        acting = {a.hands[0]: a for a in actions if a.action not in JOINT}
+        places = {hand: self._places_of(action) for hand, action in acting.items()}
+
+        def near(leaving: str, hand: str) -> bool:
+            here = self.hands.reference[leaving].position[:2]
+            return any(np.linalg.norm(p[:2] - here) < GIVE_WAY_RADIUS for p in places[hand])
+
+        for hand in acting:
+            for leaving in acting:
+                if leaving != hand and near(leaving, hand) and not near(hand, leaving):
+                    wait = WaitFor(leaving, GIVE_WAY_MAX_S, tuple(places[hand]), GIVE_WAY_RADIUS)
+                    skills[hand] = _after(wait, skills[hand])
+
     def _places_of(self, action: PlanAction) -> list[np.ndarray]:
         """Where an action works: at each object it names (e.g. the block it goes above, not
         only the one it holds) and at each point it names that the scene has."""
@@ -361,7 +385,9 @@ class Runner:
         if motion is None:
             return True
         elapsed = self.time_s - motion.start_s
-        if isinstance(motion.spec, WaitFor) and self.done.get(motion.spec.hand):
+        if isinstance(motion.spec, WaitFor) and (
+            self.done.get(motion.spec.hand) or self._clear(motion.spec)
+        ):
             return True
         if elapsed < motion.spec.duration:
             return False
@@ -404,6 +430,13 @@ class Runner:
                 )
             )
         return True
+
+    def _clear(self, wait: WaitFor) -> bool:
+        """Whether the hand waited for is `wait.radius` from each of its places."""
+        if not wait.clear_of:
+            return False
+        there = self.hands.site(wait.hand).position[:2]
+        return all(np.linalg.norm(p[:2] - there) >= wait.radius for p in wait.clear_of)
 
     def settle(self, seconds: float, on_tick: Tick) -> None:
         contacts = {"arm_arm": 0, "arm_object": 0}

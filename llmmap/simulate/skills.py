@@ -148,10 +148,13 @@ class Wait:
 @dataclass(frozen=True)
 class WaitFor:
     """Hold still until another hand has done its part of the step (e.g. cleared out of the
-    way), or at most `duration` seconds."""
+    way), or is `radius` (m, sideways) from each of the places `clear_of`, or at most
+    `duration` seconds."""
 
     hand: str
     duration: float
+    clear_of: tuple[np.ndarray, ...] = ()
+    radius: float = 0.0
 
 
 Motion = Move | Grip | Wait | WaitFor
@@ -1109,7 +1112,7 @@ def idle(
     hand: str,
     rest: Pose,
     used: frozenset[str] = frozenset(),
-    others_at: list[np.ndarray] | tuple = (),
+    others_at: list[tuple[np.ndarray, np.ndarray]] | tuple = (),
 ) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
     something parks it in front of its own base, high up, unless the other hand's action
@@ -1147,20 +1150,23 @@ def _aside(
     hands: Hands,
     hand: str,
     at: np.ndarray,
-    others_at: list[np.ndarray] | tuple,
+    others_at: list[tuple[np.ndarray, np.ndarray]] | tuple,
     held_off: np.ndarray | None = None,
     rotation: np.ndarray | None = None,
 ) -> np.ndarray:
     """The offset (along y) that takes an idle hand's rest, or its held object's park, at
-    `at` KEEP_CLEAR from where the other hands work, the smallest that does and that the
+    `at` KEEP_CLEAR from where the other hands work (`others_at`: each a working arm's base
+    and a place its action works at: its arm lies between them), the smallest that does and that the
     arm reaches, the hand turned as `rotation` (`held_off`: from the hand to what it
     holds); else the one farthest from
     them; none when `at` is clear already.  With neighbours 0.6 m apart the rest of one lay
     where the other took a block (dual-nicol stackblock-8x2 seed 5)."""
 
     def room(offset: np.ndarray) -> float:
-        spot = at + offset
-        return min((float(np.linalg.norm(spot[:2] - p[:2])) for p in others_at), default=1.0)
+        spot = (at + offset)[:2]
+        return min(
+            (_distance_to_segment(spot, base[:2], p[:2]) for base, p in others_at), default=1.0
+        )
 
     none = np.zeros(3)
     if room(none) >= KEEP_CLEAR:
