@@ -418,7 +418,30 @@ class Hands:
             closing = (rotation @ hold.offset_rot.T)[:, 1]
             return abs(float(np.dot(closing[:2], way)))
 
-        return min(yaws, key=lambda yaw: along(yaw) - 1e-3 * (yaw == yaws[0]))
+        best = min(yaws, key=lambda yaw: along(yaw) - 1e-3 * (yaw == yaws[0]))
+        return self.leaning_away(hand, bottom, upright, best, way)
+
+    def leaning_away(
+        self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaw: float, way: np.ndarray
+    ) -> float:
+        """`yaw`, or, for a hand that holds the object leaning and would lean its wrist
+        towards the neighbour the way `way` goes, the half turn from it, whose closing axis
+        lies the same way, when the arm reaches that: the leaning palm over a block set
+        down 7.5 cm beside a pile three blocks high swept the pile's top block off
+        (dual-nicol stackblock-8x2 seed 0)."""
+        hold = self.holds[hand]
+        assert hold is not None
+        z = np.array([0.0, 0.0, 1.0])
+
+        def wrist_towards(turn: float) -> float:
+            rotation = rotation_about(z, turn) @ upright @ hold.offset_rot.T
+            return float(np.dot(-rotation[:2, 2], way) / np.linalg.norm(way))
+
+        if wrist_towards(yaw) < math.sin(LEANED):
+            return yaw
+        flipped = yaw + math.pi
+        pose = self.hand_for_object(hand, Pose(bottom, rotation_about(z, flipped) @ upright))
+        return flipped if self.reachable(hand, pose) else yaw
 
     def neighbour(self, at: np.ndarray, moving: str) -> np.ndarray | None:
         """The horizontal way from `at` to the nearest object standing within NEIGHBOUR_NEAR
