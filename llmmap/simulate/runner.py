@@ -31,6 +31,7 @@ from llmmap.simulate.skills import (
     Wait,
     WaitFor,
     arguments_fit,
+    brought_to,
     idle,
     kept_for_pour,
     objects_of,
@@ -142,6 +143,7 @@ class Runner:
         self._solutions: dict[tuple[str, bytes], np.ndarray | None] = {}
         self.side_grasps: frozenset[tuple[int, str]] = frozenset()  # (step, hand), from the plan
         self.kept_for_pour: frozenset[tuple[int, str]] = frozenset()  # (step, hand), the same
+        self.brought_to: dict[tuple[int, str], tuple[str, ...]] = {}  # per grasp, the same
         self.owner = self._geom_owners()
         self.time_s = 0.0
         self.done: dict[str, bool] = {}  # per hand: its part of the step under way is done
@@ -263,7 +265,13 @@ class Runner:
         names = [o.name for o in self.task.scene.objects]
         for action in actions:
             for hand in action.hands if action.action in JOINT else action.hands[:1]:
-                skills[hand] = skill_for(self.hands, action, hand, (t, hand) in self.side_grasps)
+                skills[hand] = skill_for(
+                    self.hands,
+                    action,
+                    hand,
+                    (t, hand) in self.side_grasps,
+                    self.brought_to.get((t, hand), ()),
+                )
                 allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
         self._leaving_first(actions, skills)
         for hand in self.hands_order:
@@ -545,6 +553,7 @@ def _run(
     runner.settle(SETTLE_AT_START_S, tick)
     runner.side_grasps = side_grasps(plan)
     runner.kept_for_pour = kept_for_pour(plan)
+    runner.brought_to = brought_to(plan)
     steps, failures = [], []
     dropped: set[str] = set()
     for t, actions in enumerate(plan.steps):

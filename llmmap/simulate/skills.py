@@ -619,10 +619,14 @@ def _finger_clearance(hands: Hands, name: str, at: np.ndarray, yaw: float) -> fl
 # ---- the skills ---------------------------------------------------------------------------
 
 
-def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
+def grasp(
+    hands: Hands, hand: str, name: str, side: bool = False, bring_to: tuple[str, ...] = ()
+) -> Skill:
     """Take the object from above; with `side`, a cup from its side, the hand level, if the
     arm reaches that (the other hand is going to pour into it: from above, this hand would be
-    over its mouth)."""
+    over its mouth).  `bring_to`: the points the hand is going to bring it to; where one lies
+    beside the arm's base, the hand takes it leaning as it would there, since a hand
+    pointing down does not reach that point and a held object is not turned over."""
     if side and hands.world.shapes[name].container:
         approach = _side_grasp(hands, hand, name)
         if approach is not None:
@@ -633,8 +637,13 @@ def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
     at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
-    if _beside_base(hands, hand, at) or _folds_onto_itself(hands, hand, Pose(at, rotation)):
-        at, rotation = _tilted_grasp(hands, hand, name, at)
+    there = _beside_base_there(hands, hand, name, at, bring_to)
+    if (
+        there is not None
+        or _beside_base(hands, hand, at)
+        or _folds_onto_itself(hands, hand, Pose(at, rotation))
+    ):
+        at, rotation = _tilted_grasp(hands, hand, name, at, there)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
     yield from hands.travel(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), name)
@@ -754,12 +763,47 @@ def _folds_onto_itself(hands: Hands, hand: str, pose: Pose) -> bool:
     return clearance is None or clearance < SELF_CLEAR
 
 
-def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:
+def _beside_base_there(
+    hands: Hands, hand: str, name: str, at: np.ndarray, bring_to: tuple[str, ...]
+) -> np.ndarray | None:
+    """Where the hand, grasping at `at`, will be over the first of the points `bring_to`
+    that lies beside its base (within GRASP_TILT_NEAR, or where pointing down would fold
+    the forearm onto the shoulder) and that it does not reach pointing down, or None."""
+    below = at - hands.object_pose(name).position
+    for point in bring_to:
+        surface, rests = hands.point_surface(point)
+        if not rests:
+            continue
+        there = surface + [0, 0, HOVER] + below
+        down = Pose(there, top_down(hands.yaw_near(hand, there)))
+        near = _beside_base(hands, hand, there) or _folds_onto_itself(hands, hand, down)
+        if near and not hands.reachable(hand, down):
+            return there
+    return None
+
+
+def _lean_reaches(hands: Hands, hand: str, at: np.ndarray, tilt: float) -> bool:
+    """Whether the arm reaches `at` with its hand leaning `tilt` towards its base there,
+    the fingers closing across the line to the base."""
+    radial = at[:2] - arm_base(hands.scene, hand)[:2]
+    upright = top_down(hands.yaw_near(hand, at, math.atan2(radial[1], radial[0]), math.pi))
+    tip = at + upright[:, 2] * FINGER_REACH
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(upright[:, 1], sign * tilt) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:
+            return hands.reachable(hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation))
+    return False
+
+
+def _tilted_grasp(
+    hands: Hands, hand: str, name: str, at: np.ndarray, there: np.ndarray | None = None
+) -> tuple[np.ndarray, Pose]:
     """Close to its base the Panda cannot point its hand straight down (its elbow would have
     to fold past its limit): the hand leans GRASP_TILT about the closing axis, its wrist away
     from the base, the fingertips where they would be.  The fingers still close level, so a
     block is still held across two faces; its heading is the one of its allowed yaws whose
-    closing axis lies most across the line to the base."""
+    closing axis lies most across the line to the base.  `there`: where beside its base the
+    hand will bring the object; it leans as far as it needs to reach that."""
     radial = at[:2] - arm_base(hands.scene, hand)[:2]
     radial /= np.linalg.norm(radial) or 1.0
     options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
@@ -780,7 +824,10 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
             rotation = rotation_about(closing, sign * tilt) @ upright
             if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
                 grip = tip + rotation[:, 2] * -FINGER_REACH
-                if tilt == GRASP_TILTS_FURTHER[-1] or hands.reachable(hand, Pose(grip, rotation)):
+                fits = there is None or _lean_reaches(hands, hand, there, tilt)
+                if tilt == GRASP_TILTS_FURTHER[-1] or (
+                    fits and hands.reachable(hand, Pose(grip, rotation))
+                ):
                     return grip, rotation
     return at, upright
 
@@ -1282,12 +1329,19 @@ def arguments_fit(action: PlanAction) -> bool:
     return n == SKILL_ARGS[action.action] or n == HANDLESS_JOINT_ARGS.get(action.action)
 
 
-def skill_for(hands: Hands, action: PlanAction, hand: str, side: bool = False) -> Skill:
-    """The motion of `hand` for its part of the action; `side`: a grasp from the side."""
+def skill_for(
+    hands: Hands,
+    action: PlanAction,
+    hand: str,
+    side: bool = False,
+    bring_to: tuple[str, ...] = (),
+) -> Skill:
+    """The motion of `hand` for its part of the action; `side`: a grasp from the side;
+    `bring_to`: for a grasp, the points the hand is going to bring the object to."""
     a = action.args
     match action.action:
         case "grasp":
-            return grasp(hands, hand, a[1], side)
+            return grasp(hands, hand, a[1], side, bring_to)
         case "move_to":
             return move_to(hands, hand, a[1], a[4])
         case "release":
@@ -1335,6 +1389,25 @@ def _held_until_poured_into(plan: ParallelPlan) -> list[tuple[int, str, int]]:
                     break
                 if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
                     break  # this hand lets it go first
+    return found
+
+
+def brought_to(plan: ParallelPlan) -> dict[tuple[int, str], tuple[str, ...]]:
+    """Per grasp (step, hand): the points the hand moves the object to (`move_to`) before it
+    lets it go."""
+    found: dict[tuple[int, str], tuple[str, ...]] = {}
+    for t, step in enumerate(plan.steps):
+        for action in step:
+            if action.action != "grasp":
+                continue
+            hand, obj = action.hands[0], action.args[1]
+            points: list[str] = []
+            for later in plan.steps[t + 1 :]:
+                mine = [a for a in later if hand in a.hands and obj in a.args]
+                points += [a.args[4] for a in mine if a.action == "move_to"]
+                if any(a.action in LET_GO for a in mine):
+                    break
+            found[(t, hand)] = tuple(points)
     return found
 
 
