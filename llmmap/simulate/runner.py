@@ -381,9 +381,11 @@ class Runner:
 
     def _places_of(self, action: PlanAction) -> list[np.ndarray]:
         """Where an action works: at each object it names (e.g. the block it goes above, not
-        only the one it holds) and at each point it names that the scene has."""
+        only the one it holds) and at each point it names that the scene has, the spots where
+        objects stood at the start included (a block brought to another's spot)."""
         places = [self.world.pose(name)[0] for name in objects_of(action)]
         points = {p.name for p in self.task.scene.points}
+        points |= {spot_name(o.name) for o in self.task.scene.objects}
         for arg in action.args:
             if arg in points:
                 places.append(self.hands.point_surface(arg)[0])
