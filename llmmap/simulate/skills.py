@@ -425,13 +425,22 @@ class Hands:
         self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaw: float, way: np.ndarray
     ) -> float:
         """`yaw`, or, for a hand that holds the object leaning and would lean its wrist
-        towards the neighbour the way `way` goes, the half turn from it, whose closing axis
-        lies the same way, when the arm reaches that: the leaning palm over a block set
-        down 7.5 cm beside a pile three blocks high swept the pile's top block off
-        (dual-nicol stackblock-8x2 seed 0)."""
+        towards a neighbour standing taller than the object at `bottom` (the palm beside
+        it), the way `way` goes, the half turn from it, whose closing axis lies the same
+        way, when the arm reaches that: the leaning palm over a block set down 7.5 cm beside
+        a pile three blocks high swept the pile's top block off (dual-nicol stackblock-8x2
+        seed 0).  Only there: a half turn of the wrist on the way has the arm swing far."""
         hold = self.holds[hand]
         assert hold is not None
         z = np.array([0.0, 0.0, 1.0])
+        top = bottom[2] + self.world.shapes[hold.obj].height
+        if not any(
+            UNDER < np.linalg.norm(self.world.pose(o.name)[0][:2] - bottom[:2]) < NEIGHBOUR_NEAR
+            and self.top(o.name) > top
+            for o in self.scene.objects
+            if o.name != hold.obj and not self.is_held(o.name)
+        ):
+            return yaw
 
         def wrist_towards(turn: float) -> float:
             rotation = rotation_about(z, turn) @ upright @ hold.offset_rot.T
