@@ -31,6 +31,7 @@ from llmmap.simulate.skills import (
     Wait,
     WaitFor,
     arguments_fit,
+    brought_to,
     idle,
     kept_for_pour,
     objects_of,
@@ -43,8 +44,8 @@ from llmmap.simulate.world import (
     FINGER_JOINTS,
     TIMESTEP,
     arm_base,
+    away_from_neighbours,
     build_world,
-    outward,
 )
 from llmmap.tasks.model import Task
 
@@ -61,7 +62,7 @@ GIVE_WAY_MAX_S = 10.0  # ... which waits for it to be gone, at most this long
 STEP_LIMIT_S = 60.0  # simulated seconds after which a step is stuck
 SETTLE_AT_START_S = 0.5  # the objects come to rest on the table first
 REST_FORWARD = 0.15  # m: a resting hand in front of its base ...
-REST_OUTWARD = 0.1  # ... this much further out ...
+REST_OUTWARD = 0.1  # ... this much further out, away from its neighbour ...
 REST_HEIGHT = 0.35  # ... and this high above the table
 REST_IK_TICKS = 150
 OBJECT_CODE = 100  # geom owners: arm k is k + 1 (k from 0), object k is OBJECT_CODE + k
@@ -142,6 +143,7 @@ class Runner:
         self._solutions: dict[tuple[str, bytes], np.ndarray | None] = {}
         self.side_grasps: frozenset[tuple[int, str]] = frozenset()  # (step, hand), from the plan
         self.kept_for_pour: frozenset[tuple[int, str]] = frozenset()  # (step, hand), the same
+        self.brought_to: dict[tuple[int, str], tuple[str, ...]] = {}  # per grasp, the same
         self.owner = self._geom_owners()
         self.time_s = 0.0
         self.done: dict[str, bool] = {}  # per hand: its part of the step under way is done
@@ -168,11 +170,13 @@ class Runner:
         return np.zeros((0, 3)) if q is None else self.ik.link_points(hand, q)
 
     def _rest_poses(self) -> dict[str, Pose]:
-        """Each hand rests above its own side, behind the objects, out of the other's way."""
+        """Each hand rests above its own side, behind the objects, out of the other's way:
+        an arm between two others right in front of its base (leaning to one side, the middle
+        arm of three-arm rested 7 cm from where its left neighbour took a block)."""
         rest = {}
         for hand in self.hands_order:
             base = arm_base(self.task.scene, hand)
-            side = outward(self.task.scene, hand)
+            side = away_from_neighbours(self.task.scene, hand)
             position = base + np.array([REST_FORWARD, REST_OUTWARD * side, 0.0])
             position[2] = self.task.scene.table.height + REST_HEIGHT
             rest[hand] = Pose(position, top_down(0.0))
@@ -261,15 +265,27 @@ class Runner:
         names = [o.name for o in self.task.scene.objects]
         for action in actions:
             for hand in action.hands if action.action in JOINT else action.hands[:1]:
-                skills[hand] = skill_for(self.hands, action, hand, (t, hand) in self.side_grasps)
+                skills[hand] = skill_for(
+                    self.hands,
+                    action,
+                    hand,
+                    (t, hand) in self.side_grasps,
+                    self.brought_to.get((t, hand), ()),
+                )
                 allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
+        self._leaving_first(actions, skills)
         for hand in self.hands_order:
             if hand not in skills:
                 used = frozenset(o for a in actions for o in objects_of(a))
                 hold = self.hands.holds[hand]
                 if hold is not None and (t, hand) in self.kept_for_pour:
                     used |= {hold.obj}  # held still: the other hand pours into it later
-                skills[hand] = idle(self.hands, hand, self.rest[hand], used)
+                places = [
+                    (arm_base(self.task.scene, a.hands[0]), p)
+                    for a in actions
+                    for p in self._places_of(a)
+                ]
+                skills[hand] = idle(self.hands, hand, self.rest[hand], used, places)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
             if hold is not None:
@@ -344,11 +360,32 @@ class Runner:
             ):
                 skills[hand] = _after(WaitFor(idle_hand, GIVE_WAY_MAX_S), skills[hand])
 
+    def _leaving_first(self, actions, skills) -> None:
+        """A hand whose action starts from near where another hand's action works (e.g. it
+        leaves the pile it just built for a handover point while the other brings a block to
+        the pile beside it, 7.5 cm away) goes first: the other waits until it is
+        GIVE_WAY_RADIUS away from there.  Where each starts near the other's work, neither
+        waits."""
+        acting = {a.hands[0]: a for a in actions if a.action not in JOINT}
+        places = {hand: self._places_of(action) for hand, action in acting.items()}
+
+        def near(leaving: str, hand: str) -> bool:
+            here = self.hands.reference[leaving].position[:2]
+            return any(np.linalg.norm(p[:2] - here) < GIVE_WAY_RADIUS for p in places[hand])
+
+        for hand in acting:
+            for leaving in acting:
+                if leaving != hand and near(leaving, hand) and not near(hand, leaving):
+                    wait = WaitFor(leaving, GIVE_WAY_MAX_S, tuple(places[hand]), GIVE_WAY_RADIUS)
+                    skills[hand] = _after(wait, skills[hand])
+
     def _places_of(self, action: PlanAction) -> list[np.ndarray]:
         """Where an action works: at each object it names (e.g. the block it goes above, not
-        only the one it holds) and at each point it names that the scene has."""
+        only the one it holds) and at each point it names that the scene has, the spots where
+        objects stood at the start included (a block brought to another's spot)."""
         places = [self.world.pose(name)[0] for name in objects_of(action)]
         points = {p.name for p in self.task.scene.points}
+        points |= {spot_name(o.name) for o in self.task.scene.objects}
         for arg in action.args:
             if arg in points:
                 places.append(self.hands.point_surface(arg)[0])
@@ -358,7 +395,9 @@ class Runner:
         if motion is None:
             return True
         elapsed = self.time_s - motion.start_s
-        if isinstance(motion.spec, WaitFor) and self.done.get(motion.spec.hand):
+        if isinstance(motion.spec, WaitFor) and (
+            self.done.get(motion.spec.hand) or self._clear(motion.spec)
+        ):
             return True
         if elapsed < motion.spec.duration:
             return False
@@ -401,6 +440,13 @@ class Runner:
                 )
             )
         return True
+
+    def _clear(self, wait: WaitFor) -> bool:
+        """Whether the hand waited for is `wait.radius` from each of its places."""
+        if not wait.clear_of:
+            return False
+        there = self.hands.site(wait.hand).position[:2]
+        return all(np.linalg.norm(p[:2] - there) >= wait.radius for p in wait.clear_of)
 
     def settle(self, seconds: float, on_tick: Tick) -> None:
         contacts = {"arm_arm": 0, "arm_object": 0}
@@ -509,6 +555,7 @@ def _run(
     runner.settle(SETTLE_AT_START_S, tick)
     runner.side_grasps = side_grasps(plan)
     runner.kept_for_pour = kept_for_pour(plan)
+    runner.brought_to = brought_to(plan)
     steps, failures = [], []
     dropped: set[str] = set()
     for t, actions in enumerate(plan.steps):

@@ -70,7 +70,13 @@ PUSH_INSIDE_HEIGHT = 0.07
 FINGER_DEPTH = 0.022  # a finger's size along a push
 PARK_Z = 0.2  # a held object's bottom above the table while its hand waits ...
 PARK_FORWARD = 0.3  # ... this far in front of its arm's base ...
-PARK_SIDE = 0.75  # ... at this share of the base's y (the table's middle is y = 0)
+# ... at this share of the base's y from the cell's middle, on a cell of two arms; with more,
+# in front of its base: nearer the middle works a neighbour.
+PARK_SIDE = 0.75
+# An idle hand's rest or park this near (m, sideways) where another hand's action works is
+# moved aside, by the least of these offsets (m, along y) that keeps it that far.
+KEEP_CLEAR = 0.25
+CLEAR_OFFSETS = (0.1, -0.1, 0.2, -0.2)
 SERVED_NEAR = 0.05  # a held object's middle this near a serve point is being served
 PARKED_AWAY = 0.1  # a held object this far from the point it is released at was parked
 OVER_IT = 0.02  # a held object this near (sideways) where it is let go is above it
@@ -142,10 +148,13 @@ class Wait:
 @dataclass(frozen=True)
 class WaitFor:
     """Hold still until another hand has done its part of the step (e.g. cleared out of the
-    way), or at most `duration` seconds."""
+    way), or is `radius` (m, sideways) from each of the places `clear_of`, or at most
+    `duration` seconds."""
 
     hand: str
     duration: float
+    clear_of: tuple[np.ndarray, ...] = ()
+    radius: float = 0.0
 
 
 Motion = Move | Grip | Wait | WaitFor
@@ -409,7 +418,39 @@ class Hands:
             closing = (rotation @ hold.offset_rot.T)[:, 1]
             return abs(float(np.dot(closing[:2], way)))
 
-        return min(yaws, key=lambda yaw: along(yaw) - 1e-3 * (yaw == yaws[0]))
+        best = min(yaws, key=lambda yaw: along(yaw) - 1e-3 * (yaw == yaws[0]))
+        return self.leaning_away(hand, bottom, upright, best, way)
+
+    def leaning_away(
+        self, hand: str, bottom: np.ndarray, upright: np.ndarray, yaw: float, way: np.ndarray
+    ) -> float:
+        """`yaw`, or, for a hand that holds the object leaning and would lean its wrist
+        towards a neighbour standing taller than the object at `bottom` (the palm beside
+        it), the way `way` goes, the half turn from it, whose closing axis lies the same
+        way, when the arm reaches that: the leaning palm over a block set down 7.5 cm beside
+        a pile three blocks high swept the pile's top block off (dual-nicol stackblock-8x2
+        seed 0).  Only there: a half turn of the wrist on the way has the arm swing far."""
+        hold = self.holds[hand]
+        assert hold is not None
+        z = np.array([0.0, 0.0, 1.0])
+        top = bottom[2] + self.world.shapes[hold.obj].height
+        if not any(
+            UNDER < np.linalg.norm(self.world.pose(o.name)[0][:2] - bottom[:2]) < NEIGHBOUR_NEAR
+            and self.top(o.name) > top
+            for o in self.scene.objects
+            if o.name != hold.obj and not self.is_held(o.name)
+        ):
+            return yaw
+
+        def wrist_towards(turn: float) -> float:
+            rotation = rotation_about(z, turn) @ upright @ hold.offset_rot.T
+            return float(np.dot(-rotation[:2, 2], way) / np.linalg.norm(way))
+
+        if wrist_towards(yaw) < math.sin(LEANED):
+            return yaw
+        flipped = yaw + math.pi
+        pose = self.hand_for_object(hand, Pose(bottom, rotation_about(z, flipped) @ upright))
+        return flipped if self.reachable(hand, pose) else yaw
 
     def neighbour(self, at: np.ndarray, moving: str) -> np.ndarray | None:
         """The horizontal way from `at` to the nearest object standing within NEIGHBOUR_NEAR
@@ -587,10 +628,14 @@ def _finger_clearance(hands: Hands, name: str, at: np.ndarray, yaw: float) -> fl
 # ---- the skills ---------------------------------------------------------------------------
 
 
-def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
+def grasp(
+    hands: Hands, hand: str, name: str, side: bool = False, bring_to: tuple[str, ...] = ()
+) -> Skill:
     """Take the object from above; with `side`, a cup from its side, the hand level, if the
     arm reaches that (the other hand is going to pour into it: from above, this hand would be
-    over its mouth)."""
+    over its mouth).  `bring_to`: the points the hand is going to bring it to; where one lies
+    beside the arm's base, the hand takes it leaning as it would there, since a hand
+    pointing down does not reach that point and a held object is not turned over."""
     if side and hands.world.shapes[name].container:
         approach = _side_grasp(hands, hand, name)
         if approach is not None:
@@ -601,8 +646,13 @@ def grasp(hands: Hands, hand: str, name: str, side: bool = False) -> Skill:
     grip = shape.height - CUP_GRIP_BELOW_RIM if shape.container else GRIP_ABOVE_BOTTOM
     at = obj.position + np.array([0, 0, grip + FINGER_REACH])
     rotation = top_down(_grasp_yaw(hands, hand, name, at))
-    if _beside_base(hands, hand, at) or _folds_onto_itself(hands, hand, Pose(at, rotation)):
-        at, rotation = _tilted_grasp(hands, hand, name, at)
+    there = _beside_base_there(hands, hand, name, at, bring_to)
+    if (
+        there is not None
+        or _beside_base(hands, hand, at)
+        or _folds_onto_itself(hands, hand, Pose(at, rotation))
+    ):
+        at, rotation = _tilted_grasp(hands, hand, name, at, there)
     yield Grip(FINGER_OPEN, 0.0)
     hands.opening[hand] = FINGER_OPEN
     yield from hands.travel(hand, Pose(at + [0, 0, APPROACH + shape.height], rotation), name)
@@ -722,12 +772,47 @@ def _folds_onto_itself(hands: Hands, hand: str, pose: Pose) -> bool:
     return clearance is None or clearance < SELF_CLEAR
 
 
-def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[np.ndarray, Pose]:
+def _beside_base_there(
+    hands: Hands, hand: str, name: str, at: np.ndarray, bring_to: tuple[str, ...]
+) -> np.ndarray | None:
+    """Where the hand, grasping at `at`, will be over the first of the points `bring_to`
+    that lies beside its base (within GRASP_TILT_NEAR, or where pointing down would fold
+    the forearm onto the shoulder) and that it does not reach pointing down, or None."""
+    below = at - hands.object_pose(name).position
+    for point in bring_to:
+        surface, rests = hands.point_surface(point)
+        if not rests:
+            continue
+        there = surface + [0, 0, HOVER] + below
+        down = Pose(there, top_down(hands.yaw_near(hand, there)))
+        near = _beside_base(hands, hand, there) or _folds_onto_itself(hands, hand, down)
+        if near and not hands.reachable(hand, down):
+            return there
+    return None
+
+
+def _lean_reaches(hands: Hands, hand: str, at: np.ndarray, tilt: float) -> bool:
+    """Whether the arm reaches `at` with its hand leaning `tilt` towards its base there,
+    the fingers closing across the line to the base."""
+    radial = at[:2] - arm_base(hands.scene, hand)[:2]
+    upright = top_down(hands.yaw_near(hand, at, math.atan2(radial[1], radial[0]), math.pi))
+    tip = at + upright[:, 2] * FINGER_REACH
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(upright[:, 1], sign * tilt) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:
+            return hands.reachable(hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation))
+    return False
+
+
+def _tilted_grasp(
+    hands: Hands, hand: str, name: str, at: np.ndarray, there: np.ndarray | None = None
+) -> tuple[np.ndarray, Pose]:
     """Close to its base the Panda cannot point its hand straight down (its elbow would have
     to fold past its limit): the hand leans GRASP_TILT about the closing axis, its wrist away
     from the base, the fingertips where they would be.  The fingers still close level, so a
     block is still held across two faces; its heading is the one of its allowed yaws whose
-    closing axis lies most across the line to the base."""
+    closing axis lies most across the line to the base.  `there`: where beside its base the
+    hand will bring the object; it leans as far as it needs to reach that."""
     radial = at[:2] - arm_base(hands.scene, hand)[:2]
     radial /= np.linalg.norm(radial) or 1.0
     options = [_grasp_yaw(hands, hand, name, at) + math.pi / 2 * k for k in range(4)]
@@ -748,7 +833,10 @@ def _tilted_grasp(hands: Hands, hand: str, name: str, at: np.ndarray) -> tuple[n
             rotation = rotation_about(closing, sign * tilt) @ upright
             if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
                 grip = tip + rotation[:, 2] * -FINGER_REACH
-                if tilt == GRASP_TILTS_FURTHER[-1] or hands.reachable(hand, Pose(grip, rotation)):
+                fits = there is None or _lean_reaches(hands, hand, there, tilt)
+                if tilt == GRASP_TILTS_FURTHER[-1] or (
+                    fits and hands.reachable(hand, Pose(grip, rotation))
+                ):
                     return grip, rotation
     return at, upright
 
@@ -1098,10 +1186,17 @@ def co_move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:
     yield from hands.carry(hand, bottom, SPEED_JOINT, turn=False)
 
 
-def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()) -> Skill:
+def idle(
+    hands: Hands,
+    hand: str,
+    rest: Pose,
+    used: frozenset[str] = frozenset(),
+    others_at: list[tuple[np.ndarray, np.ndarray]] | tuple = (),
+) -> Skill:
     """A hand with nothing to do goes back to rest, out of the other arm's way; one holding
     something parks it in front of its own base, high up, unless the other hand's action
-    works on it (e.g. pours into it): then it holds still."""
+    works on it (e.g. pours into it): then it holds still.  A rest or park near where the
+    other hands' actions work (`others_at`) is moved aside."""
     ref = hands.reference[hand]
     if hands.holds[hand] is not None and hands.holds[hand].obj in used:
         return
@@ -1111,20 +1206,61 @@ def idle(hands: Hands, hand: str, rest: Pose, used: frozenset[str] = frozenset()
             return  # held out to the human: parked, it would be taken back (servewater 8)
         base = arm_base(hands.scene, hand)
         # In front of its own base, well clear of the middle where the other hand works.
-        park = np.array(
-            [base[0] + PARK_FORWARD, base[1] * PARK_SIDE, hands.scene.table.height + PARK_Z]
-        )
+        middle = cell_middle_y(hands.scene)
+        side_y = middle + (base[1] - middle) * PARK_SIDE if len(hands.world.hands) == 2 else base[1]
+        park = np.array([base[0] + PARK_FORWARD, side_y, hands.scene.table.height + PARK_Z])
         if hands.holds[hand].side:
             park = _side_park(hands, hand, park)
+        park += _aside(hands, hand, park, others_at, held - ref.position)
         if _across_other_hand(hands, hand, held, park):
             return  # crossed with the other hand: the way to the park runs through it
         if np.linalg.norm(park - held) > 0.02:
             yield from hands.carry(hand, park)
         return
+    aside = _aside(hands, hand, rest.position, others_at, rotation=rest.rotation)
+    rest = Pose(rest.position + aside, rest.rotation)
     if np.linalg.norm(ref.position - rest.position) > 0.02:
         if ref.position[2] < rest.position[2] - 0.1:
             yield hands.move(hand, Pose(ref.position + [0, 0, 0.08], ref.rotation), SPEED_FREE)
         yield hands.move(hand, rest, SPEED_FREE)
+
+
+def _aside(
+    hands: Hands,
+    hand: str,
+    at: np.ndarray,
+    others_at: list[tuple[np.ndarray, np.ndarray]] | tuple,
+    held_off: np.ndarray | None = None,
+    rotation: np.ndarray | None = None,
+) -> np.ndarray:
+    """The offset (along y) that takes an idle hand's rest, or its held object's park, at
+    `at` KEEP_CLEAR from where the other hands work (`others_at`: each a working arm's base
+    and a place its action works at: its arm lies between them), the smallest that does and that the
+    arm reaches, the hand turned as `rotation` (`held_off`: from the hand to what it
+    holds); else the one farthest from
+    them; none when `at` is clear already.  With neighbours 0.6 m apart the rest of one lay
+    where the other took a block (dual-nicol stackblock-8x2 seed 5)."""
+
+    def room(offset: np.ndarray) -> float:
+        spot = (at + offset)[:2]
+        return min(
+            (_distance_to_segment(spot, base[:2], p[:2]) for base, p in others_at), default=1.0
+        )
+
+    none = np.zeros(3)
+    if room(none) >= KEEP_CLEAR:
+        return none
+    rotation = hands.reference[hand].rotation if rotation is None else rotation
+    best, best_room = none, room(none)
+    for dy in CLEAR_OFFSETS:
+        offset = np.array([0.0, dy, 0.0])
+        hand_at = at + offset - (none if held_off is None else held_off)
+        if room(offset) <= best_room or not hands.reachable(hand, Pose(hand_at, rotation)):
+            continue
+        if room(offset) >= KEEP_CLEAR:
+            return offset
+        best, best_room = offset, room(offset)
+    return best
 
 
 # A cup held from the side is parked lower, or further out, where the level hand (pointing
@@ -1202,12 +1338,19 @@ def arguments_fit(action: PlanAction) -> bool:
     return n == SKILL_ARGS[action.action] or n == HANDLESS_JOINT_ARGS.get(action.action)
 
 
-def skill_for(hands: Hands, action: PlanAction, hand: str, side: bool = False) -> Skill:
-    """The motion of `hand` for its part of the action; `side`: a grasp from the side."""
+def skill_for(
+    hands: Hands,
+    action: PlanAction,
+    hand: str,
+    side: bool = False,
+    bring_to: tuple[str, ...] = (),
+) -> Skill:
+    """The motion of `hand` for its part of the action; `side`: a grasp from the side;
+    `bring_to`: for a grasp, the points the hand is going to bring the object to."""
     a = action.args
     match action.action:
         case "grasp":
-            return grasp(hands, hand, a[1], side)
+            return grasp(hands, hand, a[1], side, bring_to)
         case "move_to":
             return move_to(hands, hand, a[1], a[4])
         case "release":
@@ -1255,6 +1398,25 @@ def _held_until_poured_into(plan: ParallelPlan) -> list[tuple[int, str, int]]:
                     break
                 if any(hand in a.hands and cup in a.args and a.action in LET_GO for a in later):
                     break  # this hand lets it go first
+    return found
+
+
+def brought_to(plan: ParallelPlan) -> dict[tuple[int, str], tuple[str, ...]]:
+    """Per grasp (step, hand): the points the hand moves the object to (`move_to`) before it
+    lets it go."""
+    found: dict[tuple[int, str], tuple[str, ...]] = {}
+    for t, step in enumerate(plan.steps):
+        for action in step:
+            if action.action != "grasp":
+                continue
+            hand, obj = action.hands[0], action.args[1]
+            points: list[str] = []
+            for later in plan.steps[t + 1 :]:
+                mine = [a for a in later if hand in a.hands and obj in a.args]
+                points += [a.args[4] for a in mine if a.action == "move_to"]
+                if any(a.action in LET_GO for a in mine):
+                    break
+            found[(t, hand)] = tuple(points)
     return found
 
 
