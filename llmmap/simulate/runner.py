@@ -274,17 +274,17 @@ class Runner:
                 )
                 allowed[hand] |= {OBJECT_CODE + names.index(o) for o in objects_of(action)}
         self._leaving_first(actions, skills)
+        # What the step's actions use and where they work, for every idle hand alike.
+        in_use = frozenset(o for a in actions for o in objects_of(a))
+        places = [
+            (arm_base(self.task.scene, a.hands[0]), p) for a in actions for p in self._places_of(a)
+        ]
         for hand in self.hands_order:
             if hand not in skills:
-                used = frozenset(o for a in actions for o in objects_of(a))
+                used = in_use
                 hold = self.hands.holds[hand]
                 if hold is not None and (t, hand) in self.kept_for_pour:
                     used |= {hold.obj}  # held still: the other hand pours into it later
-                places = [
-                    (arm_base(self.task.scene, a.hands[0]), p)
-                    for a in actions
-                    for p in self._places_of(a)
-                ]
                 skills[hand] = idle(self.hands, hand, self.rest[hand], used, places)
                 self._give_way(hand, actions, skills)
             hold = self.hands.holds[hand]
