@@ -791,17 +791,26 @@ def _beside_base_there(
     return None
 
 
+def _leaning(upright: np.ndarray, tilt: float, radial: np.ndarray) -> np.ndarray | None:
+    """`upright` turned `tilt` about its closing axis the way that leans its approach towards
+    the arm's base (`radial`: from the base outwards), or None when neither way does."""
+    for sign in (1.0, -1.0):
+        rotation = rotation_about(upright[:, 1], sign * tilt) @ upright
+        if np.dot(rotation[:, 2][:2], radial) < 0:
+            return rotation
+    return None
+
+
 def _lean_reaches(hands: Hands, hand: str, at: np.ndarray, tilt: float) -> bool:
     """Whether the arm reaches `at` with its hand leaning `tilt` towards its base there,
     the fingers closing across the line to the base."""
     radial = at[:2] - arm_base(hands.scene, hand)[:2]
     upright = top_down(hands.yaw_near(hand, at, math.atan2(radial[1], radial[0]), math.pi))
     tip = at + upright[:, 2] * FINGER_REACH
-    for sign in (1.0, -1.0):
-        rotation = rotation_about(upright[:, 1], sign * tilt) @ upright
-        if np.dot(rotation[:, 2][:2], radial) < 0:
-            return hands.reachable(hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation))
-    return False
+    rotation = _leaning(upright, tilt, radial)
+    return rotation is not None and hands.reachable(
+        hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation)
+    )
 
 
 def _tilted_grasp(
@@ -825,19 +834,18 @@ def _tilted_grasp(
     yaw = min(options, key=lambda y: abs(-math.sin(y) * radial[0] + math.cos(y) * radial[1]))
     yaw = hands.yaw_near(hand, at, yaw, math.pi)  # the fingers are symmetric
     upright = top_down(yaw)
-    closing = upright[:, 1]
     tip = at + upright[:, 2] * FINGER_REACH
     # Closest to the base even the lean of GRASP_TILT is out of reach: lean further there.
     for tilt in (GRASP_TILT, *GRASP_TILTS_FURTHER):
-        for sign in (1.0, -1.0):
-            rotation = rotation_about(closing, sign * tilt) @ upright
-            if np.dot(rotation[:, 2][:2], radial) < 0:  # the approach leans towards the base
-                grip = tip + rotation[:, 2] * -FINGER_REACH
-                fits = there is None or _lean_reaches(hands, hand, there, tilt)
-                if tilt == GRASP_TILTS_FURTHER[-1] or (
-                    fits and hands.reachable(hand, Pose(grip, rotation))
-                ):
-                    return grip, rotation
+        rotation = _leaning(upright, tilt, radial)
+        if rotation is None:
+            continue
+        grip = tip + rotation[:, 2] * -FINGER_REACH
+        fits = there is None or _lean_reaches(hands, hand, there, tilt)
+        if tilt == GRASP_TILTS_FURTHER[-1] or (
+            fits and hands.reachable(hand, Pose(grip, rotation))
+        ):
+            return grip, rotation
     return at, upright
 
 
@@ -1235,11 +1243,11 @@ def _aside(
 ) -> np.ndarray:
     """The offset (along y) that takes an idle hand's rest, or its held object's park, at
     `at` KEEP_CLEAR from where the other hands work (`others_at`: each a working arm's base
-    and a place its action works at: its arm lies between them), the smallest that does and that the
-    arm reaches, the hand turned as `rotation` (`held_off`: from the hand to what it
-    holds); else the one farthest from
-    them; none when `at` is clear already.  With neighbours 0.6 m apart the rest of one lay
-    where the other took a block (dual-nicol stackblock-8x2 seed 5)."""
+    and a place its action works at: its arm lies between them): the smallest that does and
+    that the arm reaches, the hand turned as `rotation` (`held_off`: from the hand to what
+    it holds); else the one farthest from them; none when `at` is clear already.  With
+    neighbours 0.6 m apart the rest of one lay where the other took a block (dual-nicol
+    stackblock-8x2 seed 5)."""
 
     def room(offset: np.ndarray) -> float:
         spot = (at + offset)[:2]
@@ -1255,11 +1263,12 @@ def _aside(
     for dy in CLEAR_OFFSETS:
         offset = np.array([0.0, dy, 0.0])
         hand_at = at + offset - (none if held_off is None else held_off)
-        if room(offset) <= best_room or not hands.reachable(hand, Pose(hand_at, rotation)):
+        clear = room(offset)
+        if clear <= best_room or not hands.reachable(hand, Pose(hand_at, rotation)):
             continue
-        if room(offset) >= KEEP_CLEAR:
+        if clear >= KEEP_CLEAR:
             return offset
-        best, best_room = offset, room(offset)
+        best, best_room = offset, clear
     return best
 
 
