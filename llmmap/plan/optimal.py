@@ -674,9 +674,10 @@ class StepPlanner:
                 budget = max(
                     _least_fewest_conflicts(solver), int(self.fewest_share * solver.conflicts)
                 )
-                plan_cost = _weight(steps, prepared)[0 if prepared.costs is not None else 1 :]
+                weight = _weight(steps, prepared)
+                plan_cost = weight[0 if prepared.costs is not None else 1 :]
                 outcome, fewer = solver.fewest_actions(len(steps), deadline, budget, plan_cost)
-                if fewer is not None and _weight(fewer, prepared) <= _weight(steps, prepared):
+                if fewer is not None and _weight(fewer, prepared) <= weight:
                     steps = fewer
                 # With costs, the fewest actions come second: proven only with the cost.
                 fewest = outcome is Outcome.SAT and prepared.costs is None
