@@ -19,6 +19,24 @@ def _console():
     return Console()
 
 
+class _Printer:
+    """The run's printer, made ready while the planner's child works (`meanwhile`), or else
+    when it is first needed: its imports take a twentieth of a second."""
+
+    def __init__(self) -> None:
+        self._console = None
+
+    def ready(self) -> None:
+        import llmmap.render.terminal  # noqa: F401 - only imported now; printing comes later
+
+        if self._console is None:
+            self._console = _console()
+
+    def console(self):
+        self.ready()
+        return self._console
+
+
 def _load_task(args: argparse.Namespace):
     from llmmap.formats import read_task
 
@@ -97,13 +115,51 @@ def _write_or_print(output: str | None, value, what: str) -> int:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from llmmap.formats import write_json_model
+    from llmmap.plan.deadline import meanwhile
+
+    scene = _load_scene(args)
+    task = None if scene is not None else _load_task(args)
+    printer = _Printer()
+    with meanwhile(printer.ready):
+        run, task = _plan_run(args, scene, task)
+    if args.json:
+        write_json_model(args.json, run.plan)
+    if args.pddl_dir and run.problem_pddl is not None:  # LLM-direct writes no problem
+        from llmmap.domain import domain_text
+
+        out = Path(args.pddl_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "domain.pddl").write_text(domain_text())
+        from llmmap.plan.parallel import ParallelRule
+
+        note = ParallelRule.from_scene(task.scene, args.parallel).pddl_note()
+        (out / "problem.pddl").write_text(note + run.problem_pddl)
+    from llmmap.render.terminal import print_run
+
+    title = f"scene {args.scene}" if scene is not None else None
+    print_run(
+        printer.console(),
+        task,
+        run,
+        written={"plan": args.json, "pddl": args.pddl_dir},
+        title=title,
+    )
+    if args.show:
+        _print_pictures(_pictures(run.plan, task, args.show))
+    if args.simulate:
+        size, fps = _size(SIM_SIZE), SIM_FPS
+        simulated = _simulate(task, run.plan, args.simulate, None, size, fps)
+        return 0 if run.report.success and simulated.success else 1
+    return 0 if run.report.success else 1
+
+
+def _plan_run(args: argparse.Namespace, scene, task):
+    """Plan as `llmmap plan` was asked: return the run, and the task it was checked against."""
     from llmmap.llm.arguments import model_options
     from llmmap.pipeline import custom_task, plan_scene, plan_task, plan_task_directly
     from llmmap.problem.goal import read_goal
     from llmmap.problem.llm_writer import WriterMode
 
-    scene = _load_scene(args)
-    task = None if scene is not None else _load_task(args)
     options = model_options(args, record=args.llm_record)
     writing = {
         "llm": args.llm,
@@ -123,38 +179,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
             if args.goal is None:
                 raise InputError("--direct with --scene needs --goal: the goal to check it by")
             task = custom_task(scene, _instruction(args), read_goal(scene, args.goal))
-        run = plan_task_directly(task, args.llm, options, args.parallel)
-    elif scene is not None:
+        return plan_task_directly(task, args.llm, options, args.parallel), task
+    if scene is not None:
         instruction = _instruction(args) if args.goal is None else _instruction(args, "")
         run = plan_scene(scene, instruction, goal=args.goal, **writing)
-        task = custom_task(scene, instruction, _goal_atoms(run.goal_pddl))
-    else:
-        run = plan_task(task, **writing)
-    if args.json:
-        write_json_model(args.json, run.plan)
-    if args.pddl_dir and run.problem_pddl is not None:  # LLM-direct writes no problem
-        from llmmap.domain import domain_text
-
-        out = Path(args.pddl_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "domain.pddl").write_text(domain_text())
-        from llmmap.plan.parallel import ParallelRule
-
-        note = ParallelRule.from_scene(task.scene, args.parallel).pddl_note()
-        (out / "problem.pddl").write_text(note + run.problem_pddl)
-    from llmmap.render.terminal import print_run
-
-    title = f"scene {args.scene}" if scene is not None else None
-    print_run(
-        _console(), task, run, written={"plan": args.json, "pddl": args.pddl_dir}, title=title
-    )
-    if args.show:
-        _print_pictures(_pictures(run.plan, task, args.show))
-    if args.simulate:
-        size, fps = _size(SIM_SIZE), SIM_FPS
-        simulated = _simulate(task, run.plan, args.simulate, None, size, fps)
-        return 0 if run.report.success and simulated.success else 1
-    return 0 if run.report.success else 1
+        return run, custom_task(scene, instruction, _goal_atoms(run.goal_pddl))
+    return plan_task(task, **writing), task
 
 
 SIM_SIZE = "320x240"

@@ -5,6 +5,10 @@ process group of its own, and works in a fresh temporary directory that is also 
 so a planner's files (Fast Downward's output.sas, the engines' plan files) never land in the
 caller's working directory.  The parent removes that directory whatever happens.
 
+While the child works the parent only waits, so a caller can hand it work of its own for that
+time (`meanwhile`): on a machine of two cores, what comes after the plan (the printer's
+imports) is then ready when the plan is.
+
 At the deadline the parent first stops, then kills, the child's whole process tree: the child's
 own group, and every descendant found through /proc with any group it leads.  The tree walk is
 needed because unified-planning starts engine binaries with `start_new_session=True`, which
@@ -20,8 +24,10 @@ import os
 import shutil
 import signal
 import tempfile
+import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextvars import ContextVar
 from multiprocessing.connection import Connection, wait
 from typing import Any, TypeVar
 
@@ -34,6 +40,26 @@ T = TypeVar("T")
 _CONTEXT = multiprocessing.get_context("fork")
 # How long a child that has sent its answer may take to exit before it is killed.
 _EXIT_GRACE_S = 1.0
+# Work to do in this process while the next child works, once: see `meanwhile`.
+_MEANWHILE: ContextVar[list[Callable[[], object]] | None] = ContextVar("meanwhile", default=None)
+
+
+@contextlib.contextmanager
+def meanwhile(*work: Callable[[], object]) -> Iterator[None]:
+    """Within the block, the first `run_with_deadline` runs `work` in this process once its
+    child has started, before it waits for the child's answer; its time counts towards the
+    deadline.  Outside any planner call (a planner that needs no child) the work is not done."""
+    token = _MEANWHILE.set(list(work))
+    try:
+        yield
+    finally:
+        _MEANWHILE.reset(token)
+
+
+def _do_meanwhile() -> None:
+    pending = _MEANWHILE.get()
+    while pending:
+        pending.pop(0)()
 
 
 def run_with_deadline(fn: Callable[..., T], *args: Any, timeout: float, label: str) -> T:
@@ -42,6 +68,7 @@ def run_with_deadline(fn: Callable[..., T], *args: Any, timeout: float, label: s
     Raises the LlmmapError the child raised; PlannerTimeout when `timeout` seconds pass first;
     PlannerCrashed when the child dies, fails with any other exception, or cannot send back
     its result."""
+    end = time.monotonic() + max(timeout, 0.0)
     workdir = tempfile.mkdtemp(prefix=f"llmmap-{label}-")
     reader, writer = _CONTEXT.Pipe(duplex=False)
     child = _CONTEXT.Process(target=_child_main, args=(writer, workdir, fn, args), daemon=False)
@@ -51,7 +78,8 @@ def run_with_deadline(fn: Callable[..., T], *args: Any, timeout: float, label: s
         writer.close()
         # Set the group from both sides, so it holds whichever process runs first.
         _set_own_group(child.pid)
-        ready = wait([reader, child.sentinel], timeout=max(timeout, 0.0))
+        _do_meanwhile()
+        ready = wait([reader, child.sentinel], timeout=max(end - time.monotonic(), 0.0))
         if reader in ready:
             kind, value = _receive(reader)
             answered = kind != "died"

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
-from llmmap.plan.deadline import run_with_deadline
+from llmmap.plan.deadline import meanwhile, run_with_deadline
 
 
 def double(x: int) -> int:
@@ -110,3 +110,30 @@ def test_the_child_is_forked_so_it_inherits_what_the_parent_holds():
         assert run_with_deadline(read_parent_state, timeout=10, label="test") == "inherited"
     finally:
         _SET_AFTER_IMPORT.clear()
+
+
+def sleep_then_stamp(seconds: float) -> float:
+    time.sleep(seconds)
+    return time.monotonic()
+
+
+def test_work_meanwhile_runs_once_while_the_child_works():
+    done: list[float] = []
+    with meanwhile(lambda: done.append(time.monotonic())):
+        child_done = run_with_deadline(sleep_then_stamp, 0.5, timeout=10, label="test")
+        assert run_with_deadline(double, 2, timeout=10, label="test") == 4
+    assert len(done) == 1
+    # Done in the parent before the child's half second was over, not after its answer.
+    assert done[0] < child_done
+    run_with_deadline(double, 2, timeout=10, label="test")
+    assert len(done) == 1  # outside the block, nothing more
+
+
+def test_work_meanwhile_counts_towards_the_deadline():
+    start = time.monotonic()
+    with (
+        meanwhile(lambda: time.sleep(0.6)),
+        pytest.raises(PlannerTimeout, match="within the 1 s limit"),
+    ):
+        run_with_deadline(sleep_then_stamp, 100, timeout=1, label="test")
+    assert time.monotonic() - start < 1.5
