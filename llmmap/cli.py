@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from llmmap.errors import InputError, LlmmapError
@@ -564,10 +566,12 @@ PLAIN_COMMANDS = frozenset(
 )
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None, own_process: bool = False) -> int:
+    """Run the command line; `own_process` when this process runs nothing else after it."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser(evaluate=not argv or argv[0] not in PLAIN_COMMANDS)
-    args = parser.parse_args(argv)
+    with _collector_paused(own_process):
+        parser = build_parser(evaluate=not argv or argv[0] not in PLAIN_COMMANDS)
+        args = parser.parse_args(argv)
     try:
         return args.run(args)
     except LlmmapError as e:
@@ -578,5 +582,29 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
+@contextlib.contextmanager
+def _collector_paused(own_process: bool) -> Iterator[None]:
+    """In a process of its own, pause Python's cyclic collector while the command line is
+    built, which imports most of llmmap, then freeze what that made out of its later passes:
+    it lives until the process exits, so those passes would find nothing to free in it.  The
+    `llmmap plan` process of a StackBlock-5 took 0.625 s without, 0.582 s with (medians of 20
+    paired runs).  Not in a process that goes on after the command (a test), whose garbage
+    the freeze would keep."""
+    if not own_process:
+        yield
+        return
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        gc.enable()
+
+
+def script() -> None:
+    """The `llmmap` command."""
+    sys.exit(main(own_process=True))
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    script()

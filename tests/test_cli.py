@@ -119,3 +119,20 @@ def test_a_plan_made_under_free_fails_validate_under_safe_naming_the_rule(tmp_pa
     problem = (pddl / "problem.pddl").read_text()
     assert "; Parallel steps: --parallel safe." in problem and "outside STRIPS" in problem
     assert parse_problem(problem).name == "stackblock_5_seed0"
+
+
+def test_in_a_process_of_its_own_the_setup_is_frozen_out_of_the_collector(capsys):
+    """A test's process goes on after main(): nothing of it may be frozen, and the collector
+    stays on; the `llmmap` command's own process freezes what building the command line made."""
+    import gc
+
+    frozen = gc.get_freeze_count()
+    assert main(["tasks", "--json"]) == 0
+    assert gc.get_freeze_count() == frozen and gc.isenabled()
+    try:
+        assert main(["tasks", "--json"], own_process=True) == 0
+        assert gc.get_freeze_count() > frozen and gc.isenabled()
+    finally:
+        gc.unfreeze()
+    capsys.readouterr()
+
