@@ -29,10 +29,14 @@ class _Printer:
         self._console = None
 
     def ready(self) -> None:
+        from rich.console import Console
+
         import llmmap.render.terminal  # noqa: F401 - only imported now; printing comes later
 
         if self._console is None:
-            self._console = _console()
+            # No automatic highlighting: on the first print its patterns take 7 ms to compile,
+            # to colour the numbers of lines whose markup says what matters.
+            self._console = Console(highlight=False)
 
     def console(self):
         self.ready()
