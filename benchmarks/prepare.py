@@ -72,7 +72,8 @@ def worker(family: str, cell: str, seed: int, parallel: str) -> None:
     start = time.process_time()
     prepared = prepare(domain, problem)
     prepared_at = time.process_time()
-    StepSolver(prepared, False, OptimalPlanner().options, rule)
+    # Its control loads in a thread: wait for it, so the figure holds reading the program.
+    StepSolver(prepared, False, OptimalPlanner().options, rule).ctl  # noqa: B018
     print(prepared_at - start, time.process_time() - prepared_at)
 
 

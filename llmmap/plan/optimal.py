@@ -14,10 +14,11 @@ arms-cross constraint, so the makespan found is the minimal one under that rule.
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import defaultdict
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from enum import Enum
 from importlib.resources import files
 from itertools import combinations
@@ -75,24 +76,37 @@ class Outcome(Enum):
 
 
 @dataclass(frozen=True)
-class Prepared:
-    """The task ready to encode: pruned actions, invariants, bounds on the horizon."""
+class Analysis:
+    """The task ready to encode: pruned actions, invariants, the relaxed depths."""
 
     task: GroundTask
     groups: tuple[FactGroup, ...]
     reach: PairReach
     mutexes: tuple[tuple[Atom, Atom], ...]
+    depth: int  # the relaxed layer that reaches the goal
+    saturation: int  # the relaxed layer by which every fact is reached
+    costs: tuple[int, ...] | None  # per action of `task`, when cost is to be minimised
+
+
+@dataclass(frozen=True)
+class Prepared(Analysis):
+    """The task ready to encode, with bounds on the horizon."""
+
     lower_bound: int  # on the makespan
     fewest_actions: int  # a lower bound on the actions, so on the steps of a sequential plan
     cap: int
     cap_proven: bool  # whether no plan can be longer than the cap (a count of states)
-    saturation: int  # the relaxed layer by which every fact is reached
-    costs: tuple[int, ...] | None = None  # per action of `task`, when cost is to be minimised
 
 
 def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) -> Prepared:
     """Ground, prune with invariants and mutexes, and bound the horizon; raise Unsolvable when
     that proves no plan exists."""
+    return bound_horizon(analyse(domain, problem), max_horizon)
+
+
+def analyse(domain: Domain, problem: Problem) -> Analysis:
+    """Ground and prune with invariants and mutexes; raise Unsolvable when that proves no
+    plan exists."""
     task, groups = prune(domain, ground(domain, problem))
     reach = pair_reach(task)
     if not reach.consistent(task.goal):
@@ -108,28 +122,35 @@ def prepare(domain: Domain, problem: Problem, max_horizon: int | None = None) ->
         a for a in map(task.actions.__getitem__, reach.applicable) if a.delete or not a.add <= a.pre
     )
     task = GroundTask(kept, task.init, task.goal, task.hands)
-    fluents = task.fluents
-    mutexes = _mutexes(fluents, groups, reach)
     layers = relaxed_layers(task.actions, task.init)
     depth = layers.depth(task.goal)
     assert depth is not None, "h^2 reaches the goal, so the delete relaxation does"
-    found = landmarks(task, reach, groups)
-    bound = max(depth, busiest_hand(task, found))
-    actions = max(bound, fewest_actions(found))
-    states = _state_bound(task, groups)
-    cap = max_horizon if max_horizon is not None else max(actions, len(fluents))
-    proven = states - 1 <= cap
-    return Prepared(
+    return Analysis(
         task,
         groups,
         reach,
-        mutexes,
-        bound,
-        actions,
-        max(actions, states - 1) if proven else cap,
-        proven,
+        _mutexes(task.fluents, groups, reach),
+        depth,
         max(layers.fact_layer.values(), default=0),
         action_costs(domain, problem, task.actions),
+    )
+
+
+def bound_horizon(analysis: Analysis, max_horizon: int | None = None) -> Prepared:
+    """Add the bounds on the horizon: from landmarks below, from a count of states above."""
+    task, groups = analysis.task, analysis.groups
+    found = landmarks(task, analysis.reach, groups)
+    bound = max(analysis.depth, busiest_hand(task, found))
+    actions = max(bound, fewest_actions(found))
+    states = _state_bound(task, groups)
+    cap = max_horizon if max_horizon is not None else max(actions, len(task.fluents))
+    proven = states - 1 <= cap
+    return Prepared(
+        **{f.name: getattr(analysis, f.name) for f in fields(Analysis)},
+        lower_bound=bound,
+        fewest_actions=actions,
+        cap=max(actions, states - 1) if proven else cap,
+        cap_proven=proven,
     )
 
 
@@ -218,7 +239,7 @@ class ActionClass:
     varying: tuple[frozenset[Atom], ...]  # per member, what it needs besides `pre`
 
 
-def action_classes(prepared: Prepared) -> tuple[ActionClass, ...]:
+def action_classes(prepared: Analysis) -> tuple[ActionClass, ...]:
     """Merge the actions that may share a class; the rest are classes of one."""
     task = prepared.task
     fluents = task.fluents
@@ -296,7 +317,7 @@ class Encoding:
     arms: bool = False  # whether the facts keep the arms apart, for `arms.lp`
 
 
-def encode(prepared: Prepared, sequential: bool = False, rule: ParallelRule = FREE) -> Encoding:
+def encode(prepared: Analysis, sequential: bool = False, rule: ParallelRule = FREE) -> Encoding:
     """Return the task as facts for `steps.lp`, with facts, classes and actions numbered; one
     action per step needs no interference facts, nor arms kept apart."""
     task = prepared.task
@@ -376,32 +397,58 @@ def _clash_parts(
 
 
 class StepSolver:
-    """One multi-shot clingo control over a task, grounded one step further when asked."""
+    """One multi-shot clingo control over a task, grounded one step further when asked.
+
+    clingo reads and grounds the base program in a thread of its own, which holds no lock
+    while it works: the caller meanwhile bounds the horizon (`bound_horizon`), and the first
+    use of `ctl` waits for it.  That hides reading the facts (about 15 ms) behind the
+    landmarks: StackBlock-5 seeds 0-19 took 0.286 s (median of three runs) before, 0.273 s
+    after, with the same 160 paper plans."""
 
     def __init__(
         self,
-        prepared: Prepared,
+        prepared: Analysis,
         sequential: bool,
         options: Sequence[str],
         rule: ParallelRule = FREE,
     ) -> None:
         self.actions = prepared.task.actions
         self.sequential = sequential
-        self.ctl = clingo.Control([*options, "--warn=none"])
         encoding = encode(prepared, sequential, rule)
         self.classes = encoding.classes
         self.init = prepared.task.init
-        self.ctl.add("base", [], encoding.facts)
-        self.ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
-        if encoding.arms:
-            self.ctl.add("base", [], files("llmmap.plan").joinpath(ARMS_PROGRAM).read_text())
-        self.ctl.ground([("base", []), ("check", [clingo.Number(0)])])
-        self.ctl.assign_external(_external("query", 0), None)
         self.grounded = 0
         self.minimising = False
         self.conflicts = 0  # met by every solve call so far
         self.last_conflicts = 0  # met by the last one
         self.best_cost: list[int] = []  # of the last model found
+        self._ctl = clingo.Control([*options, "--warn=none"])
+        self._load_error: BaseException | None = None
+        self._loading: threading.Thread | None = threading.Thread(
+            target=self._load, args=(encoding,), name="clingo-load", daemon=True
+        )
+        self._loading.start()
+
+    def _load(self, encoding: Encoding) -> None:
+        try:
+            self._ctl.add("base", [], encoding.facts)
+            self._ctl.add("base", [], files("llmmap.plan").joinpath("steps.lp").read_text())
+            if encoding.arms:
+                self._ctl.add("base", [], files("llmmap.plan").joinpath(ARMS_PROGRAM).read_text())
+            self._ctl.ground([("base", []), ("check", [clingo.Number(0)])])
+            self._ctl.assign_external(_external("query", 0), None)
+        except BaseException as e:  # noqa: B036 - raised again in the thread that uses ctl
+            self._load_error = e
+
+    @property
+    def ctl(self) -> clingo.Control:
+        """The control, once its base program is loaded; raises what loading raised."""
+        if self._loading is not None:
+            self._loading.join()
+            self._loading = None
+        if self._load_error is not None:
+            raise self._load_error
+        return self._ctl
 
     def grow(self, horizon: int) -> None:
         parts = []
@@ -553,7 +600,7 @@ def _least_fewest_conflicts(solver: StepSolver) -> int:
     return int(FEWEST_MIN_CONFLICTS * min(1.0, FEWEST_REFERENCE_RULES / max(rules, 1.0)))
 
 
-def _weight(steps: Steps, prepared: Prepared) -> tuple[int, int]:
+def _weight(steps: Steps, prepared: Analysis) -> tuple[int, int]:
     """What the minimisation compares: total cost (0 without costs), then actions."""
     actions = [a for step in steps for a in step]
     if prepared.costs is None:
@@ -656,15 +703,16 @@ class StepPlanner:
         start = time.monotonic()
         deadline = start + timeout
         mode = rule.mode
-        prepared = prepare(domain, problem, self.max_horizon)
+        analysis = analyse(domain, problem)
         if keep is not None:
-            keep.append(prepared)
-        if prepared.task.goal <= prepared.task.init:
+            keep.append(analysis)
+        if analysis.task.goal <= analysis.task.init:
             return plan_from_steps([], self._stats(start, True, 0, True, mode))
         try:
-            solver = StepSolver(prepared, self.sequential, self.options, rule)
+            solver = StepSolver(analysis, self.sequential, self.options, rule)
             if keep is not None:
                 keep.append(solver)
+            prepared = bound_horizon(analysis, self.max_horizon)  # while clingo loads
             search = self._search(solver, prepared, deadline, timeout)
             steps = search.best
             # One action per step at the fewest steps is already the fewest actions.

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from llmmap.domain import bimanual_domain
-from llmmap.errors import PlannerTimeout, Unsolvable
+from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
 from llmmap.execute.executor import execute_problem
 from llmmap.pddl.grounding import instantiate
 from llmmap.pddl.model import Atom, Problem
@@ -128,6 +128,20 @@ def test_a_goal_that_holds_already_needs_no_step():
     assert plan.makespan == 0 and plan.stats.makespan_optimal
 
 
+def test_clingo_failing_to_load_the_program_is_a_planner_crash(monkeypatch):
+    """clingo reads the program in a thread of its own: what it raises there must come out
+    where the control is used, as a crash report, not be lost with the thread."""
+    real_encode = optimal.encode
+
+    def garbled(*args, **kwargs):
+        return dataclasses.replace(real_encode(*args, **kwargs), facts="class(0")
+
+    monkeypatch.setattr(optimal, "encode", garbled)
+    problem = _problem("handover_two_blocks.pddl")
+    with pytest.raises(PlannerCrashed, match="clingo failed"):
+        OptimalPlanner().solve_here(bimanual_domain(), problem, timeout=10)
+
+
 def test_a_tiny_time_limit_times_out_or_flags_the_plan_as_not_optimal():
     problem = _problem("stack5_2piles.pddl")
     try:
@@ -215,7 +229,7 @@ def test_a_solver_stuck_where_clingo_cannot_be_interrupted_is_killed_at_the_limi
     def hangs(*args):
         time.sleep(60)
 
-    monkeypatch.setattr(optimal, "prepare", hangs)
+    monkeypatch.setattr(optimal, "analyse", hangs)
     start = time.monotonic()
     with pytest.raises(PlannerTimeout, match="1 s limit"):
         OptimalPlanner().solve(bimanual_domain(), _problem("handover_two_blocks.pddl"), 1.0)
