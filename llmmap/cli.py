@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import gc
 import json
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from llmmap.errors import InputError, LlmmapError
@@ -126,7 +125,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     scene = _load_scene(args)
     task = None if scene is not None else _load_task(args)
     printer = _Printer()
-    with meanwhile(printer.ready):
+    with meanwhile(_resume_collector, printer.ready):
         run, task = _plan_run(args, scene, task)
     if args.json:
         write_json_model(args.json, run.plan)
@@ -573,10 +572,13 @@ PLAIN_COMMANDS = frozenset(
 def main(argv: Sequence[str] | None = None, own_process: bool = False) -> int:
     """Run the command line; `own_process` when this process runs nothing else after it."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    with _collector_paused(own_process):
+    if own_process:
+        _pause_collector()
+    try:
         parser = build_parser(evaluate=not argv or argv[0] not in PLAIN_COMMANDS)
         args = parser.parse_args(argv)
-    try:
+        if args.run is not cmd_plan:
+            _resume_collector()  # `plan` resumes it once its planner has started
         return args.run(args)
     except LlmmapError as e:
         print(f"llmmap: error: {e}", file=sys.stderr)
@@ -584,23 +586,31 @@ def main(argv: Sequence[str] | None = None, own_process: bool = False) -> int:
     except KeyboardInterrupt:
         print("llmmap: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-
-
-@contextlib.contextmanager
-def _collector_paused(own_process: bool) -> Iterator[None]:
-    """In a process of its own, pause Python's cyclic collector while the command line is
-    built, which imports most of llmmap, then freeze what that made out of its later passes:
-    it lives until the process exits, so those passes would find nothing to free in it.  The
-    `llmmap plan` process of a StackBlock-5 took 0.625 s without, 0.582 s with (medians of 20
-    paired runs).  Not in a process that goes on after the command (a test), whose garbage
-    the freeze would keep."""
-    if not own_process:
-        yield
-        return
-    gc.disable()
-    try:
-        yield
     finally:
+        _resume_collector()
+
+
+# In a process of its own, Python's cyclic collector pauses while the command sets up: the
+# imports of most of llmmap and, for `plan`, the problem, until the planner's child starts.
+# What that made lives until the process exits, so the collector's passes over it would free
+# nothing; it is frozen out of them, and the collector resumes.  The `llmmap plan` process of
+# a StackBlock-5 took 0.625 s without, 0.582 s with the pause over building the command line
+# (medians of 20 paired runs), and 0.594 s against 0.610 s with it up to the planner's start.
+# Not in a process that goes on after the command (a test), whose garbage the freeze keeps.
+_collector_paused = False
+
+
+def _pause_collector() -> None:
+    global _collector_paused
+    if gc.isenabled():
+        gc.disable()
+        _collector_paused = True
+
+
+def _resume_collector() -> None:
+    global _collector_paused
+    if _collector_paused:
+        _collector_paused = False
         gc.freeze()
         gc.enable()
 

@@ -121,18 +121,19 @@ def test_a_plan_made_under_free_fails_validate_under_safe_naming_the_rule(tmp_pa
     assert parse_problem(problem).name == "stackblock_5_seed0"
 
 
-def test_in_a_process_of_its_own_the_setup_is_frozen_out_of_the_collector(capsys):
+@pytest.mark.parametrize("command", [["tasks", "--json"], ["plan", "--task", "stackblock-4"]])
+def test_in_a_process_of_its_own_the_setup_is_frozen_out_of_the_collector(capsys, command):
     """A test's process goes on after main(): nothing of it may be frozen, and the collector
-    stays on; the `llmmap` command's own process freezes what building the command line made."""
+    stays on; the `llmmap` command's own process freezes what its setup made (for `plan`, up
+    to the planner's start) and turns the collector back on."""
     import gc
 
     frozen = gc.get_freeze_count()
-    assert main(["tasks", "--json"]) == 0
+    assert main(command) == 0
     assert gc.get_freeze_count() == frozen and gc.isenabled()
     try:
-        assert main(["tasks", "--json"], own_process=True) == 0
+        assert main(command, own_process=True) == 0
         assert gc.get_freeze_count() > frozen and gc.isenabled()
     finally:
         gc.unfreeze()
     capsys.readouterr()
-

@@ -112,7 +112,9 @@ def _receive(reader: Connection) -> tuple[str, Any]:
 
 def _child_main(writer: Connection, workdir: str, fn: Callable[..., Any], args: tuple) -> None:
     # What the child inherited stays alive until it exits: the collector need not visit it.
+    # It collects what the child makes, even where the parent paused it while setting up.
     gc.freeze()
+    gc.enable()
     _set_own_group(0)
     os.chdir(workdir)
     os.environ["TMPDIR"] = workdir

@@ -137,3 +137,19 @@ def test_work_meanwhile_counts_towards_the_deadline():
     ):
         run_with_deadline(sleep_then_stamp, 100, timeout=1, label="test")
     assert time.monotonic() - start < 1.5
+
+
+def collector_on() -> bool:
+    import gc
+
+    return gc.isenabled()
+
+
+def test_the_child_collects_even_where_the_parent_paused_the_collector():
+    import gc
+
+    gc.disable()
+    try:
+        assert run_with_deadline(collector_on, timeout=10, label="test")
+    finally:
+        gc.enable()
