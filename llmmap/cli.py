@@ -22,7 +22,7 @@ def _console():
 
 class _Printer:
     """The run's printer, made ready while the planner's child works (`meanwhile`), or else
-    when it is first needed: its imports take a twentieth of a second."""
+    when it is first needed: its imports take about 0.03 s."""
 
     def __init__(self) -> None:
         self._console = None
