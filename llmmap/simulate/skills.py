@@ -362,11 +362,14 @@ class Hands:
         clear += TRAVEL_CLEARANCE
         if np.linalg.norm(now.position[:2] - bottom[:2]) < 0.02:  # already over it
             clear = bottom[2]
-        for position, heading in (
+        way = [
             (np.array([now.position[0], now.position[1], clear]), first),
             (np.array([bottom[0], bottom[1], clear]), upright),
             (bottom, upright),
-        ):
+        ]
+        if now.position[2] > clear and self.leaning_out_of_reach(hand, *way[0]):
+            way = way[1:]  # from above the travel height, straight on is as clear
+        for position, heading in way:
             if (
                 np.linalg.norm(position - self.reference_object(hand)) > 1e-3
                 or heading is not first
@@ -374,16 +377,29 @@ class Hands:
                 pose = self.hand_for_object(hand, Pose(position, heading))
                 yield self.move(hand, pose, speed, spills, heading_free=heading_free)
 
+    def leaning_out_of_reach(self, hand: str, position: np.ndarray, heading: np.ndarray) -> bool:
+        """Whether the held object at `position` and `heading` puts the hand in a lean the arm
+        does not reach: lowered straight down from its park 27 cm in front of the base, a
+        block held leaning 30 degrees had the hand end 2.4 cm and 13 degrees off (three-arm
+        stackblock-6 seed 8)."""
+        pose = self.hand_for_object(hand, Pose(position, heading))
+        return pose.rotation[2, 2] > -math.cos(LEANED) and not self.reachable(hand, pose)
+
     def lean_that_reaches(
         self, hand: str, bottom: np.ndarray, upright: np.ndarray, period: float
     ) -> np.ndarray:
         """A hand that took the object leaning (beside its base: the fingertips towards the
         base) holds it so wherever it brings it, and far out the arm does not reach that lean.
         Of the object's heading `upright` at `bottom` and the others its shape allows (every
-        `period`), the one the arm reaches: the given one first, then those that lean the
-        fingertips the furthest away from the base."""
+        `period`), the one the arm reaches with its forearm off its shoulder (else the first
+        it reaches at all): the given one first, then those that lean the fingertips the
+        furthest away from the base.  (Beside the base the IK reached a cup leaning 20
+        degrees sideways with the forearm on the shoulder; held back there, the arm set the
+        cup down 3.4 cm off its mat: three-arm handover-chain seed 4.)"""
         given = self.hand_for_object(hand, Pose(bottom, upright))
-        if given.rotation[2, 2] < -math.cos(LEANED) or self.reachable(hand, given):
+        if given.rotation[2, 2] < -math.cos(LEANED) or _clear_of_itself(
+            self, hand, given.position, given.rotation
+        ):
             return upright
         away = bottom[:2] - arm_base(self.scene, hand)[:2]
         turns = [
@@ -395,6 +411,9 @@ class Hands:
             zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], away)
         )
         for turned, pose in ranked:
+            if _clear_of_itself(self, hand, pose.position, pose.rotation):
+                return turned
+        for turned, pose in [(upright, given), *ranked]:
             if self.reachable(hand, pose):
                 return turned
         return upright
@@ -803,13 +822,13 @@ def _leaning(upright: np.ndarray, tilt: float, radial: np.ndarray) -> np.ndarray
 
 def _lean_reaches(hands: Hands, hand: str, at: np.ndarray, tilt: float) -> bool:
     """Whether the arm reaches `at` with its hand leaning `tilt` towards its base there,
-    the fingers closing across the line to the base."""
+    the fingers closing across the line to the base, its forearm off its shoulder."""
     radial = at[:2] - arm_base(hands.scene, hand)[:2]
     upright = top_down(hands.yaw_near(hand, at, math.atan2(radial[1], radial[0]), math.pi))
     tip = at + upright[:, 2] * FINGER_REACH
     rotation = _leaning(upright, tilt, radial)
-    return rotation is not None and hands.reachable(
-        hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation)
+    return rotation is not None and _clear_of_itself(
+        hands, hand, tip - rotation[:, 2] * FINGER_REACH, rotation
     )
 
 
@@ -835,7 +854,8 @@ def _tilted_grasp(
     yaw = hands.yaw_near(hand, at, yaw, math.pi)  # the fingers are symmetric
     upright = top_down(yaw)
     tip = at + upright[:, 2] * FINGER_REACH
-    # Closest to the base even the lean of GRASP_TILT is out of reach: lean further there.
+    # Closest to the base even the lean of GRASP_TILT is out of reach, or reached only with
+    # the forearm through the shoulder: lean further there.
     for tilt in (GRASP_TILT, *GRASP_TILTS_FURTHER):
         rotation = _leaning(upright, tilt, radial)
         if rotation is None:
@@ -843,10 +863,21 @@ def _tilted_grasp(
         grip = tip + rotation[:, 2] * -FINGER_REACH
         fits = there is None or _lean_reaches(hands, hand, there, tilt)
         if tilt == GRASP_TILTS_FURTHER[-1] or (
-            fits and hands.reachable(hand, Pose(grip, rotation))
+            fits and _clear_of_itself(hands, hand, grip, rotation)
         ):
             return grip, rotation
     return at, upright
+
+
+def _clear_of_itself(hands: Hands, hand: str, grip: np.ndarray, rotation: np.ndarray) -> bool:
+    """Whether the arm reaches the leaning hand pose with its forearm off its own shoulder:
+    11.6 cm from the base, the IK reached a 20 degree lean with the forearm 3.9 cm into the
+    shoulder, where physics held the arm back and the fingers closed 4.3 cm beside the block
+    (three-arm stackblock-6 seed 6; leaning 40 degrees, the forearm passed 3.9 cm clear); a
+    cup taken leaning 20 degrees for a mat 15 cm from the base was set down 3.4 cm off it, the
+    forearm on the shoulder there (three-arm handover-chain seed 4)."""
+    clearance = hands.self_clearance(hand, Pose(grip, rotation))
+    return clearance is not None and clearance >= SELF_CLEAR
 
 
 def move_to(hands: Hands, hand: str, name: str, point: str) -> Skill:

@@ -29,6 +29,12 @@ FIXED = [
     # The middle arm rested leaning towards the left arm's area, 7 cm from where the left
     # hand took a block: 393 ticks of contact.
     ("stackblock-6", "three-arm", 3),
+    # A leaning cup brought to a mat beside the base, the forearm on the shoulder there:
+    # set down 3.4 cm off the mat.
+    ("handover-chain", "three-arm", 4),
+    # A block 11.6 cm from the base taken leaning 20 degrees, the forearm through the
+    # shoulder: the fingers closed 4.3 cm beside it.
+    ("stackblock-6", "three-arm", 6),
 ]
 
 
