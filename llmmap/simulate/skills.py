@@ -542,7 +542,10 @@ class Hands:
         turn = _wrapped(_azimuth(at[:2] - base) - _azimuth(start[:2] - base))
         wrist = self.wrist(hand) + turn
         options = [wanted + period * k for k in range(-8, 9)]
-        return min(options, key=lambda yaw: abs(wrist - _wrapped(yaw - now)))
+        return min(
+            options,
+            key=lambda yaw: (_half_turn(yaw - now), abs(wrist - _wrapped(yaw - now))),
+        )
 
 
 def _turn_period(obj) -> float | None:
@@ -558,6 +561,19 @@ def _turn_period(obj) -> float | None:
 
 def _azimuth(d: np.ndarray) -> float:
     return math.atan2(d[1], d[0])
+
+
+# A hand turned this near half a turn about the vertical goes either way round: the path's
+# slerp picks one by the sign of a dot product near 0, not the way the wrist was counted on.
+# A block carried past the middle arm's base turned 180 degrees the way that drove the wrist
+# into its limit, and the hand ended 11 cm and 76 degrees off (three-arm handover-chain 1).
+HALF_TURN_MARGIN = math.radians(20)
+
+
+def _half_turn(turn: float) -> bool:
+    """Whether a turn of the hand about the vertical is so near half a turn that its way
+    round is a toss-up."""
+    return abs(abs(_wrapped(turn)) - math.pi) < HALF_TURN_MARGIN
 
 
 def _wrapped(angle: float) -> float:

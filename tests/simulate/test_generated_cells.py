@@ -29,6 +29,9 @@ FIXED = [
     # The middle arm rested leaning towards the left arm's area, 7 cm from where the left
     # hand took a block: 393 ticks of contact.
     ("stackblock-6", "three-arm", 3),
+    # The middle arm turned the block it carried past its base half round, the way that
+    # drove its wrist into its limit: 11.4 cm and 76 degrees off.
+    ("handover-chain", "three-arm", 1),
     # A leaning cup brought to a mat beside the base, the forearm on the shoulder there:
     # set down 3.4 cm off the mat.
     ("handover-chain", "three-arm", 4),
