@@ -397,9 +397,7 @@ class Hands:
         degrees sideways with the forearm on the shoulder; held back there, the arm set the
         cup down 3.4 cm off its mat: three-arm handover-chain seed 4.)"""
         given = self.hand_for_object(hand, Pose(bottom, upright))
-        if given.rotation[2, 2] < -math.cos(LEANED) or _clear_of_itself(
-            self, hand, given.position, given.rotation
-        ):
+        if given.rotation[2, 2] < -math.cos(LEANED) or _clear_of_itself(self, hand, given):
             return upright
         away = bottom[:2] - arm_base(self.scene, hand)[:2]
         turns = [
@@ -411,7 +409,7 @@ class Hands:
             zip(turns, poses, strict=True), key=lambda tp: -np.dot(tp[1].rotation[:2, 2], away)
         )
         for turned, pose in ranked:
-            if _clear_of_itself(self, hand, pose.position, pose.rotation):
+            if _clear_of_itself(self, hand, pose):
                 return turned
         for turned, pose in [(upright, given), *ranked]:
             if self.reachable(hand, pose):
@@ -803,8 +801,7 @@ def _folds_onto_itself(hands: Hands, hand: str, pose: Pose) -> bool:
     with its forearm on its shoulder (or not at all)."""
     if np.linalg.norm(pose.position[:2] - arm_base(hands.scene, hand)[:2]) >= GRASP_TILT_CHECKED:
         return False
-    clearance = hands.self_clearance(hand, pose)
-    return clearance is None or clearance < SELF_CLEAR
+    return not _clear_of_itself(hands, hand, pose)
 
 
 def _beside_base_there(
@@ -844,7 +841,7 @@ def _lean_reaches(hands: Hands, hand: str, at: np.ndarray, tilt: float) -> bool:
     tip = at + upright[:, 2] * FINGER_REACH
     rotation = _leaning(upright, tilt, radial)
     return rotation is not None and _clear_of_itself(
-        hands, hand, tip - rotation[:, 2] * FINGER_REACH, rotation
+        hands, hand, Pose(tip - rotation[:, 2] * FINGER_REACH, rotation)
     )
 
 
@@ -879,20 +876,20 @@ def _tilted_grasp(
         grip = tip + rotation[:, 2] * -FINGER_REACH
         fits = there is None or _lean_reaches(hands, hand, there, tilt)
         if tilt == GRASP_TILTS_FURTHER[-1] or (
-            fits and _clear_of_itself(hands, hand, grip, rotation)
+            fits and _clear_of_itself(hands, hand, Pose(grip, rotation))
         ):
             return grip, rotation
     return at, upright
 
 
-def _clear_of_itself(hands: Hands, hand: str, grip: np.ndarray, rotation: np.ndarray) -> bool:
+def _clear_of_itself(hands: Hands, hand: str, pose: Pose) -> bool:
     """Whether the arm reaches the leaning hand pose with its forearm off its own shoulder:
     11.6 cm from the base, the IK reached a 20 degree lean with the forearm 3.9 cm into the
     shoulder, where physics held the arm back and the fingers closed 4.3 cm beside the block
     (three-arm stackblock-6 seed 6; leaning 40 degrees, the forearm passed 3.9 cm clear); a
     cup taken leaning 20 degrees for a mat 15 cm from the base was set down 3.4 cm off it, the
     forearm on the shoulder there (three-arm handover-chain seed 4)."""
-    clearance = hands.self_clearance(hand, Pose(grip, rotation))
+    clearance = hands.self_clearance(hand, pose)
     return clearance is not None and clearance >= SELF_CLEAR
 
 
