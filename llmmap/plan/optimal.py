@@ -41,9 +41,12 @@ from llmmap.plan.relaxed import relaxed_layers
 
 Steps = list[list[GroundAction]]
 
-# A horizon gets this share of the time limit before a longer horizon is tried for any plan.
-PROBE_SHARE = 0.1
-PROBE_MIN_S = 0.25
+# While no plan is known, a horizon gets as many conflicts as the search met before it, and
+# at least PROBE_MIN_CONFLICTS, before a longer one is probed for any plan; counted in
+# conflicts, so that the search, and the plan, are the same on a slow machine as on a fast
+# one.  A slice also ends once half the time left has passed, so that under a tight limit a
+# probe still gets its turn.
+PROBE_MIN_CONFLICTS = 10_000
 # Steps grounded in the first call beyond the relaxed layer where every fact is reached.
 FIRST_STEPS_AHEAD = 8
 # The search itself stops this share of the time limit (at most HARD_MARGIN_S) before the
@@ -609,6 +612,12 @@ def _weight(steps: Steps, prepared: Analysis) -> tuple[int, int]:
     return sum(cost_of[a] for a in actions), len(actions)
 
 
+def _slice(solver: StepSolver, deadline: float) -> tuple[float, int]:
+    """Return when a call in search of any plan stops, and within how many conflicts."""
+    now = time.monotonic()
+    return now + (deadline - now) / 2, max(PROBE_MIN_CONFLICTS, solver.conflicts)
+
+
 def _external(name: str, t: int) -> clingo.Symbol:
     return clingo.Function(name, [clingo.Number(t)])
 
@@ -630,11 +639,11 @@ class StepPlanner:
 
     Past the horizon cap (by default one step per fluent fact, or the number of states when
     that is smaller and so proves it) the problem counts as unsolvable.  A horizon that takes
-    long while no plan is known yet gets interrupted and a longer one is tried for any plan,
-    so a tight time limit may still give a plan (not proven optimal).  Minimising actions at
-    the optimal makespan gets `fewest_share` of the conflicts the search met (at least
-    FEWEST_MIN_CONFLICTS; none when 0) within the time limit; `stats.actions_minimal` says
-    whether it finished.
+    long while no plan is known yet (`_slice`) gets interrupted and a longer one is tried for
+    any plan, so a tight time limit may still give a plan (not proven optimal).  Minimising
+    actions at the optimal makespan gets `fewest_share` of the conflicts the search met (at
+    least FEWEST_MIN_CONFLICTS; none when 0) within the time limit; `stats.actions_minimal`
+    says whether it finished.
     Core-guided optimisation (`usc`) proved the fewest actions on StackBlock-5 in 0.01-0.2 s
     where branch-and-bound took up to 5 s.  clasp's `tweety` configuration was about 10 %
     faster than `jumpy` and the default on the stacking fixtures, within the noise of a
@@ -713,7 +722,7 @@ class StepPlanner:
             if keep is not None:
                 keep.append(solver)
             prepared = bound_horizon(analysis, self.max_horizon)  # while clingo loads
-            search = self._search(solver, prepared, deadline, timeout)
+            search = self._search(solver, prepared, deadline)
             steps = search.best
             # One action per step at the fewest steps is already the fewest actions.
             fewest = self.sequential and search.optimal
@@ -746,9 +755,7 @@ class StepPlanner:
             stats = stats.model_copy(update={"cost": cost, "cost_minimal": cost_minimal})
         return plan_from_steps(steps, stats)
 
-    def _search(
-        self, solver: StepSolver, prepared: Prepared, deadline: float, timeout: float
-    ) -> _Search:
+    def _search(self, solver: StepSolver, prepared: Prepared, deadline: float) -> _Search:
         start = prepared.fewest_actions if self.sequential else prepared.lower_bound
         search = _Search(start)
         # clingo grounds the first steps, while they still bring new atoms, several times
@@ -757,14 +764,14 @@ class StepPlanner:
         # the total planner time on StackBlock-5 seeds 0-19 by 15 %, and 0, 4, 6, 10 or 14
         # steps helped less.
         solver.grow(min(prepared.cap, max(start, prepared.saturation + FIRST_STEPS_AHEAD)))
-        slice_s = max(PROBE_MIN_S, PROBE_SHARE * timeout)
         probe = start
         while not search.optimal and search.lower_bound <= prepared.cap:
-            now = time.monotonic()
-            if now >= deadline:
+            if time.monotonic() >= deadline:
                 break
-            until = deadline if search.best is not None else min(deadline, now + slice_s)
-            outcome, steps = solver.solve(search.lower_bound, until)
+            if search.best is not None:
+                outcome, steps = solver.solve(search.lower_bound, deadline)
+            else:
+                outcome, steps = solver.solve(search.lower_bound, *_slice(solver, deadline))
             if outcome is Outcome.UNSAT:
                 search.lower_bound += 1
             elif outcome is Outcome.SAT:
@@ -772,13 +779,12 @@ class StepPlanner:
             elif search.best is None:
                 probe = min(prepared.cap, max(probe, search.lower_bound) + max(2, probe // 2))
                 if probe > search.lower_bound:
-                    self._probe(solver, search, probe, min(deadline, time.monotonic() + slice_s))
-                slice_s *= 2
+                    self._probe(solver, search, probe, deadline)
         return search
 
     @staticmethod
-    def _probe(solver: StepSolver, search: _Search, horizon: int, until: float) -> None:
-        outcome, steps = solver.solve(horizon, until)
+    def _probe(solver: StepSolver, search: _Search, horizon: int, deadline: float) -> None:
+        outcome, steps = solver.solve(horizon, *_slice(solver, deadline))
         if outcome is Outcome.SAT:
             search.best = steps
         elif outcome is Outcome.UNSAT:

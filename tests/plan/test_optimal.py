@@ -185,13 +185,15 @@ def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
     ]
 
     class Stuck:
+        conflicts = 0
+
         def __init__(self, *args):
             pass
 
         def grow(self, horizon):
             pass
 
-        def solve(self, horizon, until):
+        def solve(self, horizon, until, conflicts=None):
             if horizon >= len(steps):
                 return optimal.Outcome.SAT, steps
             time.sleep(max(0.0, until - time.monotonic()))
@@ -202,6 +204,43 @@ def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
     _check(problem, plan)
     assert plan.makespan == 6 and not plan.stats.makespan_optimal
     assert plan.stats.makespan_lower_bound < 6
+
+
+def test_a_horizon_is_left_for_a_probe_after_as_many_conflicts_as_the_search_met(monkeypatch):
+    # Counted in conflicts, not seconds, so the same search on a slow machine as on a fast
+    # one.  A solver with plans from 12 steps on, that spends every conflict it is given
+    # without an answer below that, and proves a horizon below that when given no limit.
+    domain, problem = bimanual_domain(), _problem("handover_two_blocks.pddl")
+    calls: list[tuple[int, int | None]] = []
+
+    class Spends:
+        conflicts = 0
+
+        def __init__(self, *args):
+            pass
+
+        def grow(self, horizon):
+            pass
+
+        def solve(self, horizon, until, conflicts=None):
+            calls.append((horizon, conflicts))
+            if horizon >= 12:
+                return optimal.Outcome.SAT, [[] for _ in range(horizon)]
+            if conflicts is None:
+                return optimal.Outcome.UNSAT, None
+            self.conflicts += conflicts
+            return optimal.Outcome.UNKNOWN, None
+
+    monkeypatch.setattr(optimal, "StepSolver", Spends)
+    OptimalPlanner(fewest_share=0).solve_here(domain, problem, timeout=60)
+    limited = [(h, c) for h, c in calls if c is not None]
+    least = optimal.PROBE_MIN_CONFLICTS
+    # Each call gets the conflicts of all before it: the lowest horizon, then a longer probe.
+    assert [c for _, c in limited] == [least, least, 2 * least, 4 * least, 8 * least, 16 * least]
+    lowest, probes = {h for h, _ in limited[0::2]}, [h for h, _ in limited[1::2]]
+    assert len(lowest) == 1 and probes == sorted(set(probes)) and probes[-1] >= 12
+    # With a plan known, the horizons below it are searched to the end, and 12 proven least.
+    assert calls[len(limited) :] == [(h, None) for h in range(lowest.pop(), 13)]
 
 
 @pytest.mark.parametrize("name", ["handover_two_blocks.pddl", "stack4_2piles.pddl"])
