@@ -65,6 +65,12 @@ FEWEST_SHARE = 0.5
 FEWEST_MIN_CONFLICTS = 8_000
 FEWEST_REFERENCE_RULES = 60_000
 FEWEST_PROOF_SHARE = 0.75
+# Once the solve calls have met this many conflicts, clasp also simplifies the clauses before
+# each call (SatELite-like preprocessing, as clasp's `trendy` configuration does).  A search
+# that long is in its hard horizons, where that pays; below, the preprocessing costs more
+# than the search (StackBlock-5 seeds 0-19: 8-12 % slower with it from the start).
+HARD_SEARCH_CONFLICTS = 10_000
+HARD_SEARCH_SAT_PREPRO = "2,iter=20,occ=25,time=240,size=4000"
 
 # What a search in a child process leaves for the process's exit to free: freeing clingo's
 # control and the grounded task took about 0.015 s of a 0.35 s StackBlock-5 plan, spent
@@ -425,6 +431,7 @@ class StepSolver:
         self.conflicts = 0  # met by every solve call so far
         self.last_conflicts = 0  # met by the last one
         self.best_cost: list[int] = []  # of the last model found
+        self.simplifying = False  # whether clasp simplifies the clauses (a hard search)
         self._ctl = clingo.Control([*options, "--warn=none"])
         self._load_error: BaseException | None = None
         self._loading: threading.Thread | None = threading.Thread(
@@ -473,6 +480,9 @@ class StepSolver:
         given number of conflicts; under a minimise statement, keep the best plan found, SAT
         only when it is proven best."""
         self.grow(horizon)
+        if not self.simplifying and self.conflicts >= HARD_SEARCH_CONFLICTS:
+            self.ctl.configuration.sat_prepro = HARD_SEARCH_SAT_PREPRO
+            self.simplifying = True
         assumptions = [(_external("query", t), t == horizon) for t in range(self.grounded + 1)]
         assumptions += [(_external("idle", t), t > horizon) for t in range(1, self.grounded + 1)]
         # Only the last model counts: keep its atoms and read the plan off it once.

@@ -243,6 +243,24 @@ def test_a_horizon_is_left_for_a_probe_after_as_many_conflicts_as_the_search_met
     assert calls[len(limited) :] == [(h, None) for h in range(lowest.pop(), 13)]
 
 
+@pytest.mark.parametrize("hard_from", [0, optimal.HARD_SEARCH_CONFLICTS])
+def test_clasp_simplifies_the_clauses_only_in_a_long_search_and_the_optimum_stays(
+    monkeypatch, hard_from
+):
+    # From 0 conflicts every call counts as hard: the same proven makespan and actions.
+    monkeypatch.setattr(optimal, "HARD_SEARCH_CONFLICTS", hard_from)
+    domain, problem = bimanual_domain(), _problem("stack4_2piles.pddl")
+    kept: list[object] = []
+    plan = OptimalPlanner().solve_here(domain, problem, timeout=60, keep=kept)
+    solver = next(k for k in kept if isinstance(k, optimal.StepSolver))
+    assert solver.simplifying == (hard_from == 0)
+    assert solver.ctl.configuration.sat_prepro.startswith("2" if hard_from == 0 else "no")
+    _check(problem, plan)
+    known = OptimalPlanner().solve(domain, problem, timeout=60)
+    assert plan.makespan == known.makespan and plan.stats.makespan_optimal
+    assert sum(map(len, plan.steps)) == sum(map(len, known.steps)) and plan.stats.actions_minimal
+
+
 @pytest.mark.parametrize("name", ["handover_two_blocks.pddl", "stack4_2piles.pddl"])
 def test_the_clash_groups_cover_every_interfering_pair_that_may_meet(name):
     # The encoding lists only the interfering pairs of actions on different hands whose
