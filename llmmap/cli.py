@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -617,6 +618,10 @@ def _resume_collector() -> None:
 
 def script() -> None:
     """The `llmmap` command."""
+    # pydantic looks for plugins in every installed package when it builds its first model,
+    # which the command never uses: about 0.02 s of each run.  A value of the user's own (an
+    # empty one turns plugins back on) stands.
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     sys.exit(main(own_process=True))
 
 

@@ -1,6 +1,7 @@
 """The command line as a user meets it: outputs, exit codes, one-line errors."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -119,6 +120,25 @@ def test_a_plan_made_under_free_fails_validate_under_safe_naming_the_rule(tmp_pa
     problem = (pddl / "problem.pddl").read_text()
     assert "; Parallel steps: --parallel safe." in problem and "outside STRIPS" in problem
     assert parse_problem(problem).name == "stackblock_5_seed0"
+
+
+@pytest.mark.parametrize(("given", "scanned"), [(None, False), ("", True)])
+def test_the_command_skips_pydantics_search_for_plugins_unless_the_user_asks(given, scanned):
+    code = (
+        "import sys\n"
+        "from llmmap import cli\n"
+        "sys.argv = ['llmmap', 'tasks', '--json']\n"
+        "try:\n"
+        "    cli.script()\n"
+        "except SystemExit as e:\n"
+        "    from pydantic.plugin import _loader\n"
+        "    print(e.code, _loader._plugins is not None, file=sys.stderr)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "PYDANTIC_DISABLE_PLUGINS"}
+    if given is not None:
+        env["PYDANTIC_DISABLE_PLUGINS"] = given
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert run.stderr.split() == ["0", str(scanned)]
 
 
 @pytest.mark.parametrize("command", [["tasks", "--json"], ["plan", "--task", "stackblock-4"]])
