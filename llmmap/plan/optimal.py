@@ -661,9 +661,11 @@ class StepPlanner:
     configuration (`restarts`): proving barman pfile01-001's makespan 31 took 9-14 % less CPU
     time in two paired runs (76 s against 89 s, 90 s against 98 s, the machine busy), and the
     StackBlock-5 median was unchanged; `trendy` itself was faster on barman but about 8 %
-    slower on StackBlock-5.  The ground program's choice and cardinality rules stay as they
-    are instead of being rewritten into plain rules (`--trans-ext=no`): about 7 % less CPU time
-    on StackBlock-5 in three paired runs, the IPC instances unchanged."""
+    slower on StackBlock-5.  What makes it faster on barman is its clause simplification,
+    which a search gets once it has met HARD_SEARCH_CONFLICTS.  The ground program's choice
+    and cardinality rules stay as they are instead of being rewritten into plain rules
+    (`--trans-ext=no`): about 7 % less CPU time on StackBlock-5 in three paired runs, the IPC
+    instances unchanged."""
 
     name = "optimal"
     sequential = False
