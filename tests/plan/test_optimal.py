@@ -173,6 +173,18 @@ def test_stacking_is_proven_optimal(name, makespan):
     assert plan.makespan == makespan and plan.stats.makespan_optimal
 
 
+class _FakeSolver:
+    """Stands for StepSolver in the search over horizons: its `solve` says what each gives."""
+
+    conflicts = 0
+
+    def __init__(self, *args):
+        pass
+
+    def grow(self, horizon):
+        pass
+
+
 def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
     # A solver for which the horizons up to 5 never finish: the planner probes a longer
     # horizon, finds a plan there and, with the shorter ones unsettled, returns it unproven.
@@ -184,15 +196,7 @@ def test_a_plan_found_by_a_longer_probe_is_not_claimed_optimal(monkeypatch):
         for step in known.steps
     ]
 
-    class Stuck:
-        conflicts = 0
-
-        def __init__(self, *args):
-            pass
-
-        def grow(self, horizon):
-            pass
-
+    class Stuck(_FakeSolver):
         def solve(self, horizon, until, conflicts=None):
             if horizon >= len(steps):
                 return optimal.Outcome.SAT, steps
@@ -213,15 +217,7 @@ def test_a_horizon_is_left_for_a_probe_after_as_many_conflicts_as_the_search_met
     domain, problem = bimanual_domain(), _problem("handover_two_blocks.pddl")
     calls: list[tuple[int, int | None]] = []
 
-    class Spends:
-        conflicts = 0
-
-        def __init__(self, *args):
-            pass
-
-        def grow(self, horizon):
-            pass
-
+    class Spends(_FakeSolver):
         def solve(self, horizon, until, conflicts=None):
             calls.append((horizon, conflicts))
             if horizon >= 12:
