@@ -243,16 +243,17 @@ def test_a_horizon_is_left_for_a_probe_after_as_many_conflicts_as_the_search_met
 def test_clasp_simplifies_the_clauses_only_in_a_long_search_and_the_optimum_stays(
     monkeypatch, hard_from
 ):
-    # From 0 conflicts every call counts as hard: the same proven makespan and actions.
-    monkeypatch.setattr(optimal, "HARD_SEARCH_CONFLICTS", hard_from)
+    # From 0 conflicts every call counts as hard: the same proven makespan and actions as
+    # the default search, which is planned first (a forked child would see the patch too).
     domain, problem = bimanual_domain(), _problem("stack4_2piles.pddl")
+    known = OptimalPlanner().solve(domain, problem, timeout=60)
+    monkeypatch.setattr(optimal, "HARD_SEARCH_CONFLICTS", hard_from)
     kept: list[object] = []
     plan = OptimalPlanner().solve_here(domain, problem, timeout=60, keep=kept)
     solver = next(k for k in kept if isinstance(k, optimal.StepSolver))
     assert solver.simplifying == (hard_from == 0)
     assert solver.ctl.configuration.sat_prepro.startswith("2" if hard_from == 0 else "no")
     _check(problem, plan)
-    known = OptimalPlanner().solve(domain, problem, timeout=60)
     assert plan.makespan == known.makespan and plan.stats.makespan_optimal
     assert sum(map(len, plan.steps)) == sum(map(len, known.steps)) and plan.stats.actions_minimal
 
