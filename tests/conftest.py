@@ -1,4 +1,6 @@
 import os
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -26,6 +28,15 @@ def processes_with(*markers: str) -> list[str]:
         if all(m in cmdline for m in markers):
             out.append(cmdline)
     return out
+
+
+@pytest.fixture
+def own_processes(tmp_path, monkeypatch) -> Callable[..., list[str]]:
+    """Put this test's temporary folders (a planner's work folder among them) in its tmp_path,
+    and return a lister of the running processes whose command line names that folder and every
+    marker: the children this test left behind, not those of tests beside it (`pytest -n`)."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    return lambda *markers: processes_with(str(tmp_path), *markers)
 
 
 @pytest.fixture

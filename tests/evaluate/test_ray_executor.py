@@ -28,6 +28,8 @@ START_TIMEOUT_S = 90  # a head on a busy 2-core machine
 STOP_TIMEOUT_S = 20
 RUN_TIMEOUT_S = 180  # any command of a test: a broken cluster must fail it, never hang it
 BENCH = ["bench", "--families", "servewater,servefruit", "--runs", "2"]
+# One worker under `pytest -n` runs this module, so the module's one cluster serves it all.
+pytestmark = pytest.mark.xdist_group("ray")
 
 
 def free_port() -> int:

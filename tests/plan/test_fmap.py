@@ -18,9 +18,11 @@ from llmmap.plan.planners import get_planner
 from llmmap.tasks.registry import generate
 
 from ..conftest import FIXTURES as SHARED_FIXTURES
-from ..conftest import processes_with
 
 FIXTURES = Path(__file__).parent / "fixtures"
+# FMAP listens on a fixed port, so its runs wait for one another (a machine-wide lock); under
+# `pytest -n` they share one worker, so that no test here waits for another worker's FMAP run.
+pytestmark = pytest.mark.xdist_group("fmap")
 
 
 def _problem(name: str):
@@ -36,10 +38,6 @@ def _fmap_installed() -> None:
 
 def _passes(domain, problem, plan) -> bool:
     return execute_problem(domain, problem, plan).success
-
-
-def _fmap_processes() -> list[str]:
-    return processes_with("FMAP.jar", "llmmap-fmap-")
 
 
 def _hold_lock(held, release) -> None:
@@ -119,12 +117,12 @@ def test_two_runs_at_once_both_finish():
 
 
 @pytest.mark.slow
-def test_timeout_kills_java_and_frees_the_port():
+def test_timeout_kills_java_and_frees_the_port(own_processes):
     _fmap_installed()
     domain = bimanual_domain()
     with pytest.raises(PlannerTimeout, match="fmap"):
         fmap.FmapPlanner().solve(domain, _problem("up_stack8.pddl"), timeout=3)
-    assert _fmap_processes() == []
+    assert own_processes("FMAP.jar", "llmmap-fmap-") == []
     toy = _problem("up_toy.pddl")
     assert _passes(domain, toy, fmap.FmapPlanner().solve(domain, toy, timeout=60))
 

@@ -15,8 +15,6 @@ from llmmap.plan.seq_deorder import BfwsDeorderPlanner, SeqDeorderPlanner
 from llmmap.plan.unified import require
 from llmmap.tasks.registry import generate
 
-from ..conftest import processes_with
-
 FIXTURES = Path(__file__).parent / "fixtures"
 # Each block on the other: reachable ignoring deletes, impossible with them.
 CYCLE = (Atom("on", ("b1", "b2")), Atom("on", ("b2", "b1")))
@@ -60,18 +58,14 @@ def test_lama_alias_is_accepted():
     assert execute_problem(domain, problem, plan).success
 
 
-def _downward_processes() -> list[str]:
-    return processes_with("llmmap-seq-deorder-")
-
-
 @pytest.mark.slow
-def test_timeout_kills_fast_downward_too():
+def test_timeout_kills_fast_downward_too(own_processes):
     # UP starts Fast Downward in a session of its own; the deadline must still reach it.
     _planners_installed()
     domain, problem = bimanual_domain(), _problem("up_stack8.pddl")
     with pytest.raises(PlannerTimeout, match="seq-deorder"):
         SeqDeorderPlanner("astar(blind())").solve(domain, problem, timeout=2)
-    assert _downward_processes() == []
+    assert own_processes("llmmap-seq-deorder-") == []
 
 
 @pytest.mark.slow
