@@ -324,7 +324,8 @@ def main() -> int:
         print("\n## The optimal planner against the others\n")
         print(comparison_table(rows, families, others, args.timeout))
     if scaling:
-        sizes = sorted({r.family for r in scaling}, key=lambda f: int(f.split("-")[1]))
+        # In the order of --scaling; the families are named by the generator (stackblock-8x2).
+        sizes = list(dict.fromkeys(r.family for r in scaling))
         print("\n## Scaling: StackBlock in 2 piles\n")
         print(summary_table(scaling, sizes, args.scaling_planners.split(",")))
     if process:
