@@ -31,6 +31,7 @@ from llmmap.pddl.grounding import GroundAction, GroundTask, apply_step, ground
 from llmmap.pddl.model import Atom, Domain, Problem
 from llmmap.plan.arms import ARMS_PROGRAM, arm_facts
 from llmmap.plan.deadline import run_with_deadline
+from llmmap.plan.elimination import drop_redundant_actions
 from llmmap.plan.invariants import FactGroup, prune
 from llmmap.plan.landmarks import busiest_hand, fewest_actions, landmarks
 from llmmap.plan.model import ParallelPlan, PlanStats
@@ -653,7 +654,8 @@ class StepPlanner:
     any plan, so a tight time limit may still give a plan (not proven optimal).  Minimising
     actions at the optimal makespan gets `fewest_share` of the conflicts the search met (at
     least FEWEST_MIN_CONFLICTS; none when 0) within the time limit; `stats.actions_minimal`
-    says whether it finished.
+    says whether it finished.  A plan whose fewest actions are not proven then loses every
+    action it can do without (`llmmap.plan.elimination`), which never lengthens it.
     Core-guided optimisation (`usc`) proved the fewest actions on StackBlock-5 in 0.01-0.2 s
     where branch-and-bound took up to 5 s.  clasp's `tweety` configuration was about 10 %
     faster than `jumpy` and the default on the stacking fixtures, within the noise of a
@@ -753,6 +755,9 @@ class StepPlanner:
                 cost_minimal = outcome is Outcome.SAT and prepared.costs is not None
         except RuntimeError as e:  # clingo reports its own failures as RuntimeError
             raise PlannerCrashed(f"clingo failed: {e}") from e
+        if steps is not None and not (fewest or cost_minimal):
+            task = analysis.task
+            steps = drop_redundant_actions(task.init, task.goal, steps, rule, deadline)
         if steps is None:
             if search.lower_bound > prepared.cap:
                 raise Unsolvable(self._cap_message(prepared))
@@ -761,7 +766,9 @@ class StepPlanner:
                 f"{search.lower_bound} steps"
             )
         bound = min(search.lower_bound, len(steps))
-        stats = self._stats(start, search.optimal, bound, fewest, mode)
+        # Dropping actions may empty steps, down to the lower bound, which proves the makespan.
+        optimal = search.optimal or len(steps) <= search.lower_bound
+        stats = self._stats(start, optimal, bound, fewest, mode)
         if prepared.costs is not None:
             cost = _weight(steps, prepared)[0]
             stats = stats.model_copy(update={"cost": cost, "cost_minimal": cost_minimal})

@@ -11,14 +11,19 @@ import pytest
 from llmmap.domain import bimanual_domain
 from llmmap.errors import PlannerCrashed, PlannerTimeout, Unsolvable
 from llmmap.execute.executor import execute_problem
-from llmmap.pddl.grounding import instantiate
+from llmmap.pddl.grounding import ground, instantiate
 from llmmap.pddl.model import Atom, Problem
 from llmmap.pddl.parser import parse_domain, parse_problem
+from llmmap.pipeline import problem_name
 from llmmap.plan import optimal
+from llmmap.plan.elimination import drop_redundant_actions
 from llmmap.plan.model import ParallelPlan, PlanStats
 from llmmap.plan.optimal import OptimalPlanner, SequentialPlanner
+from llmmap.plan.parallel import ParallelRule
 from llmmap.plan.partial_order import plan_from_sequence
 from llmmap.plan.planners import get_planner
+from llmmap.problem.writer import get_writer
+from llmmap.tasks.registry import generate
 
 FIXTURES = Path(__file__).parent / "fixtures"
 SHARED_FIXTURES = Path(__file__).parents[1] / "fixtures"
@@ -404,3 +409,19 @@ def test_the_same_task_gives_the_same_plan_whatever_the_string_hashing(tmp_path)
             ParallelPlan.model_validate_json(out.read_text()).model_dump_json(exclude={"stats"})
         )
     assert len(plans) == 1
+
+
+def test_a_plan_whose_fewest_actions_are_not_searched_has_no_action_it_can_do_without():
+    # StackBlock-4 seed 10 at its 11 steps: the makespan search's plan had 25 actions, of
+    # which greedy elimination drops 4 (18 are the proven fewest).
+    task = generate("stackblock-4", 10)
+    problem = get_writer("builtin").write(task.scene, task.instruction, problem_name(task))
+    rule = ParallelRule.from_scene(task.scene, "free")
+    plan = OptimalPlanner(fewest_share=0).solve_here(bimanual_domain(), problem, 60, rule=rule)
+    _check(problem, plan)
+    assert plan.stats.makespan_optimal and not plan.stats.actions_minimal
+    grounded = ground(bimanual_domain(), problem)
+    by_label = {str(a): a for a in grounded.actions}
+    steps = [[by_label[str(a)] for a in step] for step in plan.steps]
+    kept = drop_redundant_actions(grounded.init, grounded.goal, steps, rule)
+    assert sum(map(len, kept)) == len(plan.actions) == 21
