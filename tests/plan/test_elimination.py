@@ -95,7 +95,8 @@ def test_a_plan_with_nothing_to_drop_comes_back_as_it_was(domain, handover_probl
     assert drop_redundant_actions(task.init, task.goal, steps, ParallelRule()) == steps
 
 
-def test_a_passed_deadline_returns_the_plan_unchanged(domain, detour_problem):
+@pytest.mark.parametrize("limit", [{"deadline": 0.0}, {"max_work": 0}])
+def test_a_passed_deadline_or_no_work_returns_the_plan_unchanged(domain, detour_problem, limit):
     task = ground(domain, detour_problem)
     steps = steps_of(task, DETOUR_STEPS)
-    assert drop_redundant_actions(task.init, task.goal, steps, rule("free"), deadline=0.0) == steps
+    assert drop_redundant_actions(task.init, task.goal, steps, rule("free"), **limit) == steps
