@@ -20,7 +20,7 @@ from llmmap.pddl.model import Atom
 from llmmap.plan.parallel import ParallelRule
 
 # At most this many actions are looked at in all, counted rather than timed so that the plan
-# is the same on a slow machine as on a fast one; a 62-action plan takes about 10 000.
+# is the same on a slow machine as on a fast one; a 62-action plan took 3300.
 MAX_WORK = 300_000
 
 _Steps = list[list[GroundAction]]
