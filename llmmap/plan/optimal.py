@@ -721,8 +721,10 @@ class StepPlanner:
         keep: list[object] | None = None,
     ) -> ParallelPlan:
         """Plan in this process, stopping by the time limit as far as clingo allows; `limit`
-        is the limit the caller set, for the message when no plan comes in time.  The task
-        and the clingo control go to `keep` when given, instead of being freed on return."""
+        is the limit the caller set (at which the process is killed), for the message when no
+        plan comes in time, and half the margin up to it is left to the action elimination.
+        The task and the clingo control go to `keep` when given, instead of being freed on
+        return."""
         start = time.monotonic()
         deadline = start + timeout
         mode = rule.mode
@@ -756,8 +758,11 @@ class StepPlanner:
         except RuntimeError as e:  # clingo reports its own failures as RuntimeError
             raise PlannerCrashed(f"clingo failed: {e}") from e
         if steps is not None and not (fewest or cost_minimal):
+            # A search cut by the time limit leaves the plan most likely to carry actions it
+            # does not need: the elimination may use half the margin before the hard limit.
+            until = max(deadline, start + (timeout + limit) / 2) if limit else deadline
             task = analysis.task
-            steps = drop_redundant_actions(task.init, task.goal, steps, rule, deadline)
+            steps = drop_redundant_actions(task.init, task.goal, steps, rule, until)
         if steps is None:
             if search.lower_bound > prepared.cap:
                 raise Unsolvable(self._cap_message(prepared))

@@ -25,6 +25,8 @@ from llmmap.plan.planners import get_planner
 from llmmap.problem.writer import get_writer
 from llmmap.tasks.registry import generate
 
+from .test_elimination import DETOUR_STEPS
+
 FIXTURES = Path(__file__).parent / "fixtures"
 SHARED_FIXTURES = Path(__file__).parents[1] / "fixtures"
 
@@ -425,3 +427,28 @@ def test_a_plan_whose_fewest_actions_are_not_searched_has_no_action_it_can_do_wi
     steps = [[by_label[str(a)] for a in step] for step in plan.steps]
     kept = drop_redundant_actions(grounded.init, grounded.goal, steps, rule)
     assert sum(map(len, kept)) == len(plan.actions) == 21
+
+
+def test_a_probe_plan_that_loses_its_detour_down_to_the_lower_bound_is_proven_minimal(
+    monkeypatch,
+):
+    # A solver that proves no plan below 6 steps, never settles 6 or 7, and gives the 8-step
+    # plan with a detour from 8 on: without the detour's two steps the plan meets the bound.
+    domain, problem = bimanual_domain(), _problem("detour_three_blocks.pddl")
+    by_label = {str(a): a for a in ground(domain, problem).actions}
+    padded = [[by_label[label] for label in step] for step in DETOUR_STEPS]
+
+    class Stuck(_FakeSolver):
+        def solve(self, horizon, until, conflicts=None):
+            if horizon >= len(padded):
+                return optimal.Outcome.SAT, padded
+            if horizon < 6:
+                return optimal.Outcome.UNSAT, None
+            time.sleep(max(0.0, until - time.monotonic()))
+            return optimal.Outcome.UNKNOWN, None
+
+    monkeypatch.setattr(optimal, "StepSolver", Stuck)
+    plan = OptimalPlanner().solve(domain, problem, timeout=1.0)
+    _check(problem, plan)
+    assert plan.makespan == 6 and len(plan.actions) == sum(map(len, padded)) - 3
+    assert plan.stats.makespan_optimal and plan.stats.makespan_lower_bound == 6
