@@ -13,6 +13,7 @@ from pathlib import Path
 from llmmap.errors import InputError, LlmmapError
 
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM, as llmmap.plan.deadline ends a terminated caller
 
 
 def _console():
@@ -587,6 +588,10 @@ def main(argv: Sequence[str] | None = None, own_process: bool = False) -> int:
     except KeyboardInterrupt:
         print("llmmap: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except SystemExit as e:
+        if e.code == EXIT_TERMINATED:  # SIGTERM while a planner worked: its tree is gone
+            print("llmmap: terminated", file=sys.stderr)
+        raise
     finally:
         _resume_collector()
 

@@ -2,8 +2,10 @@
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -157,3 +159,23 @@ def test_in_a_process_of_its_own_the_setup_is_frozen_out_of_the_collector(capsys
     finally:
         gc.unfreeze()
     capsys.readouterr()
+
+
+def test_a_terminated_plan_says_so_and_leaves_no_planner_behind(tmp_path, own_processes):
+    # StackBlock-10 in two piles, seed 2, takes the optimal planner about a minute; SIGTERM,
+    # as a job scheduler's cancel sends it, comes two seconds in.  The folder in the command
+    # line marks this run's processes: the command and its forked planner child.
+    marker = str(tmp_path / "pddl")
+    command = [sys.executable, "-m", "llmmap.cli", "plan", "--task", "stackblock-10x2"]
+    run = subprocess.Popen(
+        [*command, "--seed", "2", "--pddl-dir", marker], stderr=subprocess.PIPE, text=True
+    )
+    deadline = time.monotonic() + 60
+    while len(own_processes(marker)) < 2:  # the planner's child has started
+        assert run.poll() is None and time.monotonic() < deadline, run.stderr.read()
+        time.sleep(0.1)
+    time.sleep(1.0)
+    run.send_signal(signal.SIGTERM)
+    assert run.wait(timeout=20) == 143
+    assert run.stderr.read().strip() == "llmmap: terminated"
+    assert own_processes(marker) == []

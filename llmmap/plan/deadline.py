@@ -24,6 +24,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -72,12 +73,14 @@ def run_with_deadline(fn: Callable[..., T], *args: Any, timeout: float, label: s
     workdir = tempfile.mkdtemp(prefix=f"llmmap-{label}-")
     reader, writer = _CONTEXT.Pipe(duplex=False)
     child = _CONTEXT.Process(target=_child_main, args=(writer, workdir, fn, args), daemon=False)
+    stack = contextlib.ExitStack()
     answered = False
     try:
         child.start()
         writer.close()
         # Set the group from both sides, so it holds whichever process runs first.
         _set_own_group(child.pid)
+        stack.enter_context(_terminate_through_exit())  # after the fork: not the child's
         _do_meanwhile()
         ready = wait([reader, child.sentinel], timeout=max(end - time.monotonic(), 0.0))
         if reader in ready:
@@ -96,9 +99,34 @@ def run_with_deadline(fn: Callable[..., T], *args: Any, timeout: float, label: s
             raise PlannerCrashed(f"{label} died without an answer ({reason})")
         raise PlannerTimeout(f"{label} did not finish within the {timeout:g} s limit")
     finally:
+        stack.close()
         _end(child, answered)
         reader.close()
         shutil.rmtree(workdir, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _terminate_through_exit() -> Iterator[None]:
+    """While the child works, SIGTERM (a job scheduler's cancel, `timeout`, `docker stop`) ends
+    this process through SystemExit, as Ctrl-C does through KeyboardInterrupt, so that the
+    child's tree is killed and its folder removed: killed outright, the process would leave an
+    engine running (FMAP holding its port).  A handler the program set itself stays, and only
+    the main thread may set one."""
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+    ):
+        yield
+        return
+    signal.signal(signal.SIGTERM, _exit_on_terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _exit_on_terminate(signum: int, frame: object) -> None:
+    raise SystemExit(128 + signum)
 
 
 def _receive(reader: Connection) -> tuple[str, Any]:

@@ -1,5 +1,7 @@
 import os
+import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -85,6 +87,44 @@ def test_hung_child_and_its_grandchildren_are_killed_at_the_deadline(tmp_path):
         time.sleep(0.05)
     assert _dead(int(kept)) and _dead(int(escaped))
     assert not Path(workdir).exists()
+
+
+HANG_UNTIL_TERMINATED = """
+import sys
+from llmmap.plan.deadline import run_with_deadline
+from tests.plan.test_deadline import hang
+run_with_deadline(hang, sys.argv[1], timeout=60, label="hanger")
+"""
+
+
+def test_a_terminated_caller_kills_the_child_and_its_grandchildren_first(tmp_path):
+    # As a job scheduler's cancel or `timeout` would: SIGTERM to the process that waits.
+    pid_file = tmp_path / "pids"
+    caller = subprocess.Popen(
+        [sys.executable, "-c", HANG_UNTIL_TERMINATED, str(pid_file)],
+        cwd=Path(__file__).parents[2],
+        stderr=subprocess.PIPE,
+    )
+    deadline = time.monotonic() + 30
+    while not pid_file.exists() or len(pid_file.read_text().split()) < 3:
+        assert time.monotonic() < deadline and caller.poll() is None, caller.stderr.read()
+        time.sleep(0.05)
+    caller.send_signal(signal.SIGTERM)
+    assert caller.wait(timeout=10) == 128 + signal.SIGTERM
+    kept, escaped, workdir = pid_file.read_text().split()
+    deadline = time.monotonic() + 5
+    while not (_dead(int(kept)) and _dead(int(escaped))) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _dead(int(kept)) and _dead(int(escaped))
+    assert not Path(workdir).exists()
+
+
+def test_a_handler_of_the_callers_own_stays(monkeypatch):
+    seen = []
+    monkeypatch.setattr(signal, "signal", lambda *a: seen.append(a))
+    monkeypatch.setattr(signal, "getsignal", lambda signum: signal.SIG_IGN)
+    assert run_with_deadline(double, 21, timeout=10, label="test") == 42
+    assert seen == []
 
 
 def test_child_works_in_its_own_directory_which_is_removed(tmp_path, monkeypatch):
