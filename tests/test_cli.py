@@ -163,8 +163,9 @@ def test_in_a_process_of_its_own_the_setup_is_frozen_out_of_the_collector(capsys
 
 def test_a_terminated_plan_says_so_and_leaves_no_planner_behind(tmp_path, own_processes):
     # StackBlock-10 in two piles, seed 2, takes the optimal planner about a minute; SIGTERM,
-    # as a job scheduler's cancel sends it, comes two seconds in.  The folder in the command
-    # line marks this run's processes: the command and its forked planner child.
+    # as a job scheduler's cancel sends it, comes a second after the planner's child starts.
+    # The folder in the command line marks this run's processes: the command and its forked
+    # planner child.
     marker = str(tmp_path / "pddl")
     command = [sys.executable, "-m", "llmmap.cli", "plan", "--task", "stackblock-10x2"]
     run = subprocess.Popen(

@@ -762,7 +762,8 @@ class StepPlanner:
             # does not need: the elimination may use half the margin before the hard limit.
             until = max(deadline, start + (timeout + limit) / 2) if limit else deadline
             task = analysis.task
-            steps = drop_redundant_actions(task.init, task.goal, steps, rule, until)
+            # It may empty steps, down to the lower bound, which then proves the makespan.
+            search.best = steps = drop_redundant_actions(task.init, task.goal, steps, rule, until)
         if steps is None:
             if search.lower_bound > prepared.cap:
                 raise Unsolvable(self._cap_message(prepared))
@@ -771,9 +772,7 @@ class StepPlanner:
                 f"{search.lower_bound} steps"
             )
         bound = min(search.lower_bound, len(steps))
-        # Dropping actions may empty steps, down to the lower bound, which proves the makespan.
-        optimal = search.optimal or len(steps) <= search.lower_bound
-        stats = self._stats(start, optimal, bound, fewest, mode)
+        stats = self._stats(start, search.optimal, bound, fewest, mode)
         if prepared.costs is not None:
             cost = _weight(steps, prepared)[0]
             stats = stats.model_copy(update={"cost": cost, "cost_minimal": cost_minimal})

@@ -53,6 +53,16 @@ def _dead(pid: int) -> bool:
     return stat[stat.rindex(")") + 2] == "Z"
 
 
+def _assert_all_gone(pid_file: Path) -> None:
+    """Both grandchildren `hang` started are dead (within 5 s) and its folder is removed."""
+    kept, escaped, workdir = pid_file.read_text().split()
+    deadline = time.monotonic() + 5
+    while not (_dead(int(kept)) and _dead(int(escaped))) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert _dead(int(kept)) and _dead(int(escaped))
+    assert not Path(workdir).exists()
+
+
 def test_result_comes_back():
     assert run_with_deadline(double, 21, timeout=10, label="test") == 42
 
@@ -81,12 +91,7 @@ def test_hung_child_and_its_grandchildren_are_killed_at_the_deadline(tmp_path):
     with pytest.raises(PlannerTimeout, match=r"hanger .*1\.5 s"):
         run_with_deadline(hang, str(pid_file), timeout=1.5, label="hanger")
     assert time.monotonic() - start < 2.5
-    kept, escaped, workdir = pid_file.read_text().split()
-    deadline = time.monotonic() + 5
-    while not (_dead(int(kept)) and _dead(int(escaped))) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert _dead(int(kept)) and _dead(int(escaped))
-    assert not Path(workdir).exists()
+    _assert_all_gone(pid_file)
 
 
 HANG_UNTIL_TERMINATED = """
@@ -111,12 +116,7 @@ def test_a_terminated_caller_kills_the_child_and_its_grandchildren_first(tmp_pat
         time.sleep(0.05)
     caller.send_signal(signal.SIGTERM)
     assert caller.wait(timeout=10) == 128 + signal.SIGTERM
-    kept, escaped, workdir = pid_file.read_text().split()
-    deadline = time.monotonic() + 5
-    while not (_dead(int(kept)) and _dead(int(escaped))) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert _dead(int(kept)) and _dead(int(escaped))
-    assert not Path(workdir).exists()
+    _assert_all_gone(pid_file)
 
 
 def test_a_handler_of_the_callers_own_stays(monkeypatch):

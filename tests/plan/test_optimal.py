@@ -25,7 +25,7 @@ from llmmap.plan.planners import get_planner
 from llmmap.problem.writer import get_writer
 from llmmap.tasks.registry import generate
 
-from .test_elimination import DETOUR_STEPS
+from .test_elimination import DETOUR_STEPS, steps_of
 
 FIXTURES = Path(__file__).parent / "fixtures"
 SHARED_FIXTURES = Path(__file__).parents[1] / "fixtures"
@@ -423,8 +423,7 @@ def test_a_plan_whose_fewest_actions_are_not_searched_has_no_action_it_can_do_wi
     _check(problem, plan)
     assert plan.stats.makespan_optimal and not plan.stats.actions_minimal
     grounded = ground(bimanual_domain(), problem)
-    by_label = {str(a): a for a in grounded.actions}
-    steps = [[by_label[str(a)] for a in step] for step in plan.steps]
+    steps = steps_of(grounded, [[str(a) for a in step] for step in plan.steps])
     kept = drop_redundant_actions(grounded.init, grounded.goal, steps, rule)
     assert sum(map(len, kept)) == len(plan.actions) == 21
 
@@ -435,8 +434,7 @@ def test_a_probe_plan_that_loses_its_detour_down_to_the_lower_bound_is_proven_mi
     # A solver that proves no plan below 6 steps, never settles 6 or 7, and gives the 8-step
     # plan with a detour from 8 on: without the detour's two steps the plan meets the bound.
     domain, problem = bimanual_domain(), _problem("detour_three_blocks.pddl")
-    by_label = {str(a): a for a in ground(domain, problem).actions}
-    padded = [[by_label[label] for label in step] for step in DETOUR_STEPS]
+    padded = steps_of(ground(domain, problem), DETOUR_STEPS)
 
     class Stuck(_FakeSolver):
         def solve(self, horizon, until, conflicts=None):
